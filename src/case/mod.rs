@@ -1,0 +1,416 @@
+//! Case files: parsing (unknown keys rejected), validation that names the file and the field at
+//! fault, and the set-up of the initial particles.
+
+pub mod schema;
+pub mod setup;
+
+use crate::theory::experiments::Dataset;
+pub use schema::CaseFile;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// A bad case file: which file, which field, what is wrong. Displays as one line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CaseError {
+    pub file: PathBuf,
+    /// Dotted path of the field (e.g. `effects.artificial_viscosity.alpha`), or a line:column.
+    pub field: String,
+    pub message: String,
+}
+
+impl fmt::Display for CaseError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.field.is_empty() {
+            write!(f, "{}: {}", self.file.display(), self.message)
+        } else {
+            write!(
+                f,
+                "{}: {}: {}",
+                self.file.display(),
+                self.field,
+                self.message
+            )
+        }
+    }
+}
+
+impl std::error::Error for CaseError {}
+
+/// A validated case, ready to be set up.
+#[derive(Debug, Clone)]
+pub struct Case {
+    pub path: PathBuf,
+    /// The file's text, kept so that results can record exactly what produced them.
+    pub source: String,
+    pub spec: CaseFile,
+    pub references: Vec<Dataset>,
+}
+
+/// Above this many particles a run would not fit comfortably in memory or time.
+pub const MAX_PARTICLES: f64 = 20e6;
+
+impl Case {
+    /// Reads, parses and validates a case file.
+    pub fn load(path: &Path) -> Result<Self, CaseError> {
+        let err = |field: &str, message: String| CaseError {
+            file: path.to_path_buf(),
+            field: field.to_string(),
+            message,
+        };
+        let source =
+            std::fs::read_to_string(path).map_err(|e| err("", format!("cannot read: {e}")))?;
+        let spec = parse(path, &source)?;
+        let mut references = Vec::new();
+        for (k, r) in spec.references.iter().enumerate() {
+            let file = path.parent().unwrap_or(Path::new(".")).join(&r.file);
+            let data = Dataset::read(&file, &r.label, &r.probe, r.length_scale)
+                .map_err(|m| err(&format!("reference[{k}].file"), m))?;
+            references.push(data);
+        }
+        let case = Self {
+            path: path.to_path_buf(),
+            source,
+            spec,
+            references,
+        };
+        case.validate()?;
+        Ok(case)
+    }
+
+    /// The same case at another particle spacing.
+    pub fn with_dx(mut self, dx: f64) -> Result<Self, CaseError> {
+        self.spec.resolution.dx = dx;
+        self.validate()?;
+        Ok(self)
+    }
+
+    pub fn name(&self) -> &str {
+        &self.spec.name
+    }
+
+    pub fn dx(&self) -> f64 {
+        self.spec.resolution.dx
+    }
+
+    pub fn h(&self) -> f64 {
+        self.spec.resolution.h_over_dx * self.dx()
+    }
+
+    /// Speed of sound c0 = sound_speed_factor × max_speed.
+    pub fn c0(&self) -> f64 {
+        self.spec.fluid.sound_speed_factor * self.spec.fluid.max_speed
+    }
+
+    /// Names of the declared effects, in a fixed order.
+    pub fn effect_names(&self) -> Vec<&'static str> {
+        let e = &self.spec.effects;
+        let declared = [
+            ("gravity", e.gravity.is_some()),
+            ("pressure", e.pressure.is_some()),
+            ("artificial_viscosity", e.artificial_viscosity.is_some()),
+            ("laminar_viscosity", e.laminar_viscosity.is_some()),
+            ("density_diffusion", e.density_diffusion.is_some()),
+            ("tank_motion", e.tank_motion.is_some()),
+        ];
+        declared.iter().filter(|d| d.1).map(|d| d.0).collect()
+    }
+
+    /// Layers of wall particles: the case's choice or enough to cover the kernel support.
+    pub fn wall_layers(&self) -> usize {
+        self.spec
+            .tank
+            .wall_layers
+            .unwrap_or_else(|| (2.0 * self.spec.resolution.h_over_dx).ceil() as usize)
+    }
+
+    fn validate(&self) -> Result<(), CaseError> {
+        validate(&self.spec, self.wall_layers()).map_err(|(field, message)| CaseError {
+            file: self.path.clone(),
+            field,
+            message,
+        })
+    }
+}
+
+/// Parses TOML into the schema, naming the field at fault.
+fn parse(path: &Path, source: &str) -> Result<CaseFile, CaseError> {
+    let located = |e: toml::de::Error, field: String| {
+        let at = e.span().map(|s| line_col(source, s.start));
+        let field = match (field.is_empty() || field == ".", at) {
+            (true, Some((l, c))) => format!("line {l}:{c}"),
+            (false, Some((l, _))) => format!("{field} (line {l})"),
+            (_, None) => field,
+        };
+        CaseError {
+            file: path.to_path_buf(),
+            field,
+            message: e.message().trim().replace('\n', " "),
+        }
+    };
+    let de = toml::Deserializer::parse(source).map_err(|e| located(e, String::new()))?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let field = e.path().to_string();
+        located(e.into_inner(), field)
+    })
+}
+
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+    (line, col)
+}
+
+type Invalid = (String, String);
+
+fn invalid(field: impl Into<String>, message: impl Into<String>) -> Invalid {
+    (field.into(), message.into())
+}
+
+fn positive(field: &str, v: f64) -> Result<(), Invalid> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(
+            field,
+            format!("must be a positive number, got {v}"),
+        ))
+    }
+}
+
+fn non_negative(field: &str, v: f64) -> Result<(), Invalid> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(field, format!("must be zero or positive, got {v}")))
+    }
+}
+
+fn check_rect(field: &str, r: &schema::RectSpec, width: f64, height: f64) -> Result<(), Invalid> {
+    for (axis, [lo, hi], top) in [("x", r.x, width), ("y", r.y, height)] {
+        let f = format!("{field}.{axis}");
+        if !(lo.is_finite() && hi.is_finite()) || lo >= hi {
+            return Err(invalid(
+                f,
+                format!("needs [min, max] with min < max, got [{lo}, {hi}]"),
+            ));
+        }
+        if lo < 0.0 || hi > top + 1e-12 {
+            return Err(invalid(
+                f,
+                format!("[{lo}, {hi}] lies outside the tank, which spans [0, {top}]"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn overlap(a: &schema::RectSpec, b: &schema::RectSpec) -> bool {
+    a.x[0] < b.x[1] && b.x[0] < a.x[1] && a.y[0] < b.y[1] && b.y[0] < a.y[1]
+}
+
+fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
+    if s.name.trim().is_empty() {
+        return Err(invalid("name", "must not be empty"));
+    }
+    positive("fluid.density", s.fluid.density)?;
+    positive("fluid.max_speed", s.fluid.max_speed)?;
+    if !(s.fluid.sound_speed_factor >= 1.0 && s.fluid.sound_speed_factor.is_finite()) {
+        return Err(invalid(
+            "fluid.sound_speed_factor",
+            format!(
+                "must be at least 1 (10 keeps Mach ≤ 0.1), got {}",
+                s.fluid.sound_speed_factor
+            ),
+        ));
+    }
+    let r = &s.resolution;
+    positive("resolution.dx", r.dx)?;
+    if !(0.5..=3.0).contains(&r.h_over_dx) {
+        return Err(invalid(
+            "resolution.h_over_dx",
+            format!(
+                "must lie in [0.5, 3] (the paper uses 1.2), got {}",
+                r.h_over_dx
+            ),
+        ));
+    }
+    let t = &s.tank;
+    positive("tank.width", t.width)?;
+    positive("tank.height", t.height)?;
+    if t.width < 4.0 * r.dx || t.height < 4.0 * r.dx {
+        return Err(invalid(
+            "resolution.dx",
+            format!("{} m leaves fewer than 4 particles across the tank", r.dx),
+        ));
+    }
+    if wall_layers == 0 {
+        return Err(invalid("tank.wall_layers", "must be at least 1"));
+    }
+    let support = 2.0 * r.h_over_dx * r.dx;
+    if (wall_layers as f64) * r.dx < support - 1e-12 {
+        return Err(invalid(
+            "tank.wall_layers",
+            format!(
+                "{wall_layers} layers ({:.4} m) are thinner than the kernel support 2h = {support:.4} m",
+                wall_layers as f64 * r.dx
+            ),
+        ));
+    }
+    if s.fluid_blocks.is_empty() {
+        return Err(invalid(
+            "fluid_block",
+            "the case needs at least one [[fluid_block]]",
+        ));
+    }
+    for (k, b) in s.fluid_blocks.iter().enumerate() {
+        check_rect(&format!("fluid_block[{k}]"), b, t.width, t.height)?;
+    }
+    for (k, o) in s.obstacles.iter().enumerate() {
+        check_rect(&format!("obstacle[{k}]"), o, t.width, t.height)?;
+        if let Some(b) = s.fluid_blocks.iter().position(|b| overlap(b, o)) {
+            return Err(invalid(
+                format!("obstacle[{k}]"),
+                format!("overlaps fluid_block[{b}]: water cannot start inside a solid"),
+            ));
+        }
+    }
+    let fluid_area: f64 = s
+        .fluid_blocks
+        .iter()
+        .map(|b| (b.x[1] - b.x[0]) * (b.y[1] - b.y[0]))
+        .sum();
+    let wall_area = 2.0 * (t.width + t.height) * wall_layers as f64 * r.dx;
+    let particles = (fluid_area + wall_area) / (r.dx * r.dx);
+    if particles > MAX_PARTICLES {
+        return Err(invalid(
+            "resolution.dx",
+            format!(
+                "{} m would need about {:.0} million particles (limit {:.0} million); choose a larger dx",
+                r.dx,
+                particles / 1e6,
+                MAX_PARTICLES / 1e6
+            ),
+        ));
+    }
+    let e = &s.effects;
+    let Some(pressure) = &e.pressure else {
+        return Err(invalid(
+            "effects.pressure",
+            "is required: a weakly-compressible fluid needs its equation of state",
+        ));
+    };
+    if !(pressure.gamma >= 1.0 && pressure.gamma.is_finite()) {
+        return Err(invalid(
+            "effects.pressure.gamma",
+            format!("must be ≥ 1, got {}", pressure.gamma),
+        ));
+    }
+    if let Some(g) = &e.gravity {
+        non_negative("effects.gravity.g", g.g)?;
+    }
+    if let Some(a) = &e.artificial_viscosity {
+        non_negative("effects.artificial_viscosity.alpha", a.alpha)?;
+    }
+    if let Some(l) = &e.laminar_viscosity {
+        non_negative("effects.laminar_viscosity.nu", l.nu)?;
+    }
+    if let Some(d) = &e.density_diffusion {
+        non_negative("effects.density_diffusion.delta", d.delta)?;
+    }
+    if let Some(m) = &e.tank_motion {
+        if m.x.is_empty() {
+            return Err(invalid(
+                "effects.tank_motion.x",
+                "needs at least one sine term",
+            ));
+        }
+        for (k, term) in m.x.iter().enumerate() {
+            if !term.amplitude.is_finite() {
+                return Err(invalid(
+                    format!("effects.tank_motion.x[{k}].amplitude"),
+                    "must be finite",
+                ));
+            }
+            positive(
+                &format!("effects.tank_motion.x[{k}].frequency"),
+                term.frequency,
+            )?;
+        }
+    }
+    positive("time.end", s.time.end)?;
+    positive("time.output_interval", s.time.output_interval)?;
+    if !(s.time.cfl > 0.0 && s.time.cfl <= 1.0) {
+        return Err(invalid(
+            "time.cfl",
+            format!("must lie in (0, 1], got {}", s.time.cfl),
+        ));
+    }
+    for (k, p) in s.probes.iter().enumerate() {
+        let f = |name: &str| format!("probe[{k}].{name}");
+        if p.name.trim().is_empty() || p.name == "t" || p.name.contains(',') {
+            return Err(invalid(
+                f("name"),
+                format!("{:?} cannot be a CSV column name", p.name),
+            ));
+        }
+        if s.probes[..k].iter().any(|q| q.name == p.name) {
+            return Err(invalid(
+                f("name"),
+                format!("{:?} is used by another probe", p.name),
+            ));
+        }
+        use schema::ProbeKind::*;
+        let (needed, present) = match p.kind {
+            Front => ("y", p.y.is_some() || (p.x.is_none() && p.at.is_none())),
+            Surface => ("x", p.x.is_some() && p.y.is_none() && p.at.is_none()),
+            Pressure => ("at", p.at.is_some() && p.x.is_none() && p.y.is_none()),
+        };
+        if !present {
+            return Err(invalid(
+                f(needed),
+                format!(
+                    "a {:?} probe takes `{needed}` and no other coordinate",
+                    p.kind
+                )
+                .to_lowercase(),
+            ));
+        }
+        if let Some(x) = p.x
+            && !(0.0..=t.width).contains(&x)
+        {
+            return Err(invalid(
+                f("x"),
+                format!("{x} lies outside the tank [0, {}]", t.width),
+            ));
+        }
+        if let Some(y) = p.y
+            && !(0.0..=t.height).contains(&y)
+        {
+            return Err(invalid(
+                f("y"),
+                format!("{y} lies outside the tank [0, {}]", t.height),
+            ));
+        }
+        if let Some([x, y]) = p.at
+            && !((0.0..=t.width).contains(&x) && (0.0..=t.height).contains(&y))
+        {
+            return Err(invalid(
+                f("at"),
+                format!("[{x}, {y}] lies outside the tank"),
+            ));
+        }
+    }
+    for (k, r) in s.references.iter().enumerate() {
+        if !s.probes.iter().any(|p| p.name == r.probe) {
+            return Err(invalid(
+                format!("reference[{k}].probe"),
+                format!("no probe is named {:?}", r.probe),
+            ));
+        }
+        if let Some(a) = r.length_scale {
+            positive(&format!("reference[{k}].length_scale"), a)?;
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,228 @@
+//! The case file as written by users (`cases/*.toml`). Every table rejects unknown keys so that a
+//! typo is an error, not a silently ignored setting.
+
+use serde::Deserialize;
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseFile {
+    /// Short identifier, used for the default output folder.
+    pub name: String,
+    /// One line shown by `sphlab cases`.
+    pub description: String,
+    /// A paragraph for students: what the case is and what to look at.
+    #[serde(default)]
+    pub about: String,
+    pub fluid: FluidSpec,
+    pub resolution: ResolutionSpec,
+    pub tank: TankSpec,
+    /// Rectangles filled with water at t = 0.
+    #[serde(rename = "fluid_block")]
+    pub fluid_blocks: Vec<RectSpec>,
+    /// Rigid rectangles standing in the tank, made of wall particles like the tank walls.
+    #[serde(default, rename = "obstacle")]
+    pub obstacles: Vec<RectSpec>,
+    pub effects: EffectsSpec,
+    pub time: TimeSpec,
+    #[serde(default, rename = "probe")]
+    pub probes: Vec<ProbeSpec>,
+    /// Experimental datasets a probe is compared with.
+    #[serde(default, rename = "reference")]
+    pub references: Vec<ReferenceSpec>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidSpec {
+    /// Rest density rho0 [kg/m³].
+    pub density: f64,
+    /// Largest speed the flow is expected to reach [m/s]; c0 = sound_speed_factor × max_speed.
+    pub max_speed: f64,
+    /// Ratio c0 / max_speed; 10 keeps the Mach number ≤ 0.1 (density changes ≤ ~1%).
+    #[serde(default = "default_sound_speed_factor")]
+    pub sound_speed_factor: f64,
+}
+
+fn default_sound_speed_factor() -> f64 {
+    10.0
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum KernelChoice {
+    /// Monaghan's cubic spline (paper eq. 4).
+    CubicSpline,
+    /// Wendland C2 (Wendland 1995), 2D.
+    WendlandC2,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResolutionSpec {
+    /// Initial particle spacing [m]; `--dx` overrides it.
+    pub dx: f64,
+    /// Smoothing length over spacing, h / dx (paper: 1.2).
+    #[serde(default = "default_h_over_dx")]
+    pub h_over_dx: f64,
+    #[serde(default = "default_kernel")]
+    pub kernel: KernelChoice,
+}
+
+fn default_h_over_dx() -> f64 {
+    1.2
+}
+fn default_kernel() -> KernelChoice {
+    KernelChoice::CubicSpline
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WallCondition {
+    /// Walls exert no tangential stress on the fluid.
+    FreeSlip,
+    /// Fluid velocity matches the wall's (Adami et al. 2012 ghost velocity).
+    NoSlip,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TankSpec {
+    /// Inner width [m]; x runs from 0 (left wall) to width.
+    pub width: f64,
+    /// Height of the side walls [m]; y runs up from 0 (floor).
+    pub height: f64,
+    /// Whether the tank is closed at y = height.
+    #[serde(default)]
+    pub roof: bool,
+    pub walls: WallCondition,
+    /// Layers of wall particles; default: enough to cover the kernel support.
+    #[serde(default)]
+    pub wall_layers: Option<usize>,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RectSpec {
+    /// [x_min, x_max] in metres.
+    pub x: [f64; 2],
+    /// [y_min, y_max] in metres.
+    pub y: [f64; 2],
+}
+
+/// The physics a case calls for. Only the effects listed here are computed.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EffectsSpec {
+    pub gravity: Option<GravitySpec>,
+    pub pressure: Option<PressureSpec>,
+    pub artificial_viscosity: Option<ArtificialViscositySpec>,
+    pub laminar_viscosity: Option<LaminarViscositySpec>,
+    pub density_diffusion: Option<DensityDiffusionSpec>,
+    pub tank_motion: Option<TankMotionSpec>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GravitySpec {
+    /// Magnitude [m/s²], pointing to −y.
+    pub g: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PressureSpec {
+    /// Tait exponent (paper eq. 3: 7).
+    pub gamma: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArtificialViscositySpec {
+    /// Monaghan's alpha (dimensionless).
+    pub alpha: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LaminarViscositySpec {
+    /// Kinematic viscosity [m²/s].
+    pub nu: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DensityDiffusionSpec {
+    /// delta-SPH coefficient (Molteni & Colagrossi 2009: 0.1).
+    pub delta: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TankMotionSpec {
+    /// Horizontal displacement X(t) = Σ amplitude · sin(2π frequency t).
+    pub x: Vec<SineTermSpec>,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SineTermSpec {
+    /// [m]
+    pub amplitude: f64,
+    /// [Hz]
+    pub frequency: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSpec {
+    /// Default end time [s]; `--until` overrides it.
+    pub end: f64,
+    /// Courant number of the acoustic time-step limit.
+    #[serde(default = "default_cfl")]
+    pub cfl: f64,
+    /// Interval between probe samples [s].
+    pub output_interval: f64,
+}
+
+fn default_cfl() -> f64 {
+    0.25
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ProbeKind {
+    /// Surge front: largest x where the fluid fraction crosses 0.5 along the line at height y.
+    Front,
+    /// Free-surface height: largest y where the fluid fraction crosses 0.5 along the line at x.
+    Surface,
+    /// Pressure interpolated at a point.
+    Pressure,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeSpec {
+    /// Column name in probes.csv.
+    pub name: String,
+    pub kind: ProbeKind,
+    /// Front probe: height of its horizontal line [m] (default: half a spacing above the floor).
+    pub y: Option<f64>,
+    /// Surface probe: position of its vertical line [m].
+    pub x: Option<f64>,
+    /// Pressure probe: the point [x, y] in metres.
+    pub at: Option<[f64; 2]>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceSpec {
+    /// The probe this dataset is compared with.
+    pub probe: String,
+    /// CSV file relative to the case file, with `#` header comments (provenance) and two columns.
+    pub file: String,
+    /// Short label for legends, e.g. "Koshizuka & Oka (1996)".
+    pub label: String,
+    /// The data are nondimensional: time as t·sqrt(2g/a), value as probe/a with this length a [m].
+    /// Absent: the data are in seconds and metres.
+    pub length_scale: Option<f64>,
+}

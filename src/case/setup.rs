@@ -1,0 +1,199 @@
+//! From a case to its initial particles and solver configuration.
+
+use super::Case;
+use super::schema::{KernelChoice, RectSpec, WallCondition};
+use crate::sph::effects::{BodyForce, Tait};
+use crate::sph::{Fluid, KernelKind, PairEffects, Simulation, SolverConfig, Walls};
+use crate::theory::sloshing::{SineSum, SineTerm};
+use glam::DVec2;
+
+/// The solid geometry, for checks that a particle is where water may be.
+#[derive(Clone, Debug)]
+pub struct Domain {
+    pub width: f64,
+    pub height: f64,
+    pub roof: bool,
+    pub obstacles: Vec<RectSpec>,
+}
+
+impl Domain {
+    /// Whether `p` lies in the water's space: inside the tank walls (above the side walls too if
+    /// the tank is open) and outside every obstacle.
+    pub fn contains(&self, p: DVec2) -> bool {
+        let in_tank =
+            p.x >= 0.0 && p.x <= self.width && p.y >= 0.0 && (!self.roof || p.y <= self.height);
+        in_tank
+            && !self
+                .obstacles
+                .iter()
+                .any(|o| p.x > o.x[0] && p.x < o.x[1] && p.y > o.y[0] && p.y < o.y[1])
+    }
+}
+
+impl Case {
+    pub fn domain(&self) -> Domain {
+        let t = &self.spec.tank;
+        Domain {
+            width: t.width,
+            height: t.height,
+            roof: t.roof,
+            obstacles: self.spec.obstacles.clone(),
+        }
+    }
+
+    /// The tank's horizontal motion X(t), if the case declares one.
+    pub fn tank_motion(&self) -> Option<SineSum> {
+        self.spec.effects.tank_motion.as_ref().map(|m| SineSum {
+            terms: m
+                .x
+                .iter()
+                .map(|t| SineTerm {
+                    amplitude: t.amplitude,
+                    frequency: t.frequency,
+                })
+                .collect(),
+        })
+    }
+
+    pub fn gravity(&self) -> f64 {
+        self.spec.effects.gravity.as_ref().map_or(0.0, |g| g.g)
+    }
+
+    pub fn eos(&self) -> Tait {
+        let gamma = self.spec.effects.pressure.as_ref().map_or(7.0, |p| p.gamma);
+        Tait::new(self.spec.fluid.density, self.c0(), gamma)
+    }
+
+    /// Builds the initial state: fluid on a square lattice, at hydrostatic density, at rest.
+    pub fn build(&self) -> Simulation {
+        let s = &self.spec;
+        let dx = self.dx();
+        let eos = self.eos();
+        let g = self.gravity();
+        let mut fluid = Fluid {
+            mass: s.fluid.density * dx * dx,
+            ..Fluid::default()
+        };
+        for (k, b) in s.fluid_blocks.iter().enumerate() {
+            for p in lattice(b, dx) {
+                let earlier = s.fluid_blocks[..k].iter().any(|e| inside(e, p));
+                if earlier || s.obstacles.iter().any(|o| inside(o, p)) {
+                    continue;
+                }
+                // Hydrostatic start, p = ρ0 g (y_top − y), so no pressure wave is launched at t = 0.
+                let rho = eos.density(s.fluid.density * g * (b.y[1] - p.y));
+                fluid.id.push(fluid.pos.len() as u32);
+                fluid.pos.push(p);
+                fluid.vel.push(DVec2::ZERO);
+                fluid.rho.push(rho);
+            }
+        }
+        let walls = self.wall_particles();
+        let layers = self.wall_layers() as f64 * dx;
+        let margin = DVec2::splat(layers + 2.0 * self.h());
+        let config = SolverConfig {
+            effects: PairEffects {
+                kernel: match s.resolution.kernel {
+                    KernelChoice::CubicSpline => KernelKind::CubicSpline,
+                    KernelChoice::WendlandC2 => KernelKind::WendlandC2,
+                },
+                h: self.h(),
+                c0: self.c0(),
+                rho0: s.fluid.density,
+                artificial_viscosity: s.effects.artificial_viscosity.as_ref().map(|a| a.alpha),
+                laminar_viscosity: s.effects.laminar_viscosity.as_ref().map(|l| l.nu),
+                density_diffusion: s.effects.density_diffusion.as_ref().map(|d| d.delta),
+                no_slip: s.tank.walls == WallCondition::NoSlip,
+            },
+            eos,
+            body: BodyForce {
+                gravity: DVec2::new(0.0, -g),
+                tank_motion: self.tank_motion(),
+            },
+            cfl: s.time.cfl,
+            bounds: (-margin, DVec2::new(s.tank.width, s.tank.height) + margin),
+        };
+        Simulation::new(fluid, walls, config)
+    }
+
+    /// Tank walls (floor, sides, roof if any) and obstacles as fixed particles, `wall_layers` deep.
+    fn wall_particles(&self) -> Walls {
+        let s = &self.spec;
+        let dx = self.dx();
+        let depth = self.wall_layers() as f64 * dx;
+        let (w, h) = (s.tank.width, s.tank.height);
+        let top = if s.tank.roof { h + depth } else { h };
+        let mut solids = vec![
+            // Floor, with the corners.
+            RectSpec {
+                x: [-depth, w + depth],
+                y: [-depth, 0.0],
+            },
+            // Left and right walls.
+            RectSpec {
+                x: [-depth, 0.0],
+                y: [0.0, top],
+            },
+            RectSpec {
+                x: [w, w + depth],
+                y: [0.0, top],
+            },
+        ];
+        if s.tank.roof {
+            solids.push(RectSpec {
+                x: [0.0, w],
+                y: [h, h + depth],
+            });
+        }
+        solids.extend(s.obstacles.iter().copied());
+        let mut walls = Walls::default();
+        for r in &solids {
+            let (pts, area) = lattice_fitted(r, dx);
+            walls
+                .mass
+                .extend(std::iter::repeat_n(s.fluid.density * area, pts.len()));
+            walls.pos.extend(pts);
+        }
+        walls
+    }
+}
+
+fn inside(r: &RectSpec, p: DVec2) -> bool {
+    p.x > r.x[0] && p.x < r.x[1] && p.y > r.y[0] && p.y < r.y[1]
+}
+
+/// Cell centres of a square lattice of spacing dx starting at the rectangle's lower-left corner.
+fn lattice(r: &RectSpec, dx: f64) -> Vec<DVec2> {
+    let nx = ((r.x[1] - r.x[0]) / dx).round().max(1.0) as usize;
+    let ny = ((r.y[1] - r.y[0]) / dx).round().max(1.0) as usize;
+    (0..ny)
+        .flat_map(|j| {
+            (0..nx).map(move |i| {
+                DVec2::new(
+                    r.x[0] + (i as f64 + 0.5) * dx,
+                    r.y[0] + (j as f64 + 0.5) * dx,
+                )
+            })
+        })
+        .collect()
+}
+
+/// A lattice that exactly fills the rectangle with spacings as close to dx as possible; returns
+/// the points and the area each one stands for.
+fn lattice_fitted(r: &RectSpec, dx: f64) -> (Vec<DVec2>, f64) {
+    let (w, h) = (r.x[1] - r.x[0], r.y[1] - r.y[0]);
+    let nx = (w / dx).round().max(1.0) as usize;
+    let ny = (h / dx).round().max(1.0) as usize;
+    let (sx, sy) = (w / nx as f64, h / ny as f64);
+    let pts = (0..ny)
+        .flat_map(|j| {
+            (0..nx).map(move |i| {
+                DVec2::new(
+                    r.x[0] + (i as f64 + 0.5) * sx,
+                    r.y[0] + (j as f64 + 0.5) * sy,
+                )
+            })
+        })
+        .collect();
+    (pts, sx * sy)
+}

@@ -1,0 +1,12 @@
+//! sphlab: 2D weakly-compressible SPH for free-surface flows.
+//!
+//! The data flows one way: a [`case`] file becomes particles, the [`sph`] solver advances them,
+//! [`probes`] measure them, [`output`] writes them. [`theory`] holds the independent references
+//! (linear sloshing, experimental datasets) that results are compared with.
+
+pub mod case;
+pub mod output;
+pub mod probes;
+pub mod run;
+pub mod sph;
+pub mod theory;

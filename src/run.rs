@@ -1,0 +1,175 @@
+//! A headless run: set up a case, advance it to an end time, sample its probes at a fixed
+//! interval and summarise what happened.
+
+use crate::case::Case;
+use crate::probes::ProbeSet;
+use crate::sph::Simulation;
+use serde::Serialize;
+use std::time::Instant;
+
+/// Probe samples over time.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ProbeSeries {
+    pub names: Vec<String>,
+    pub times: Vec<f64>,
+    pub values: Vec<Vec<f64>>,
+}
+
+impl ProbeSeries {
+    /// The (t, value) series of one probe.
+    pub fn column(&self, name: &str) -> Option<Vec<(f64, f64)>> {
+        let k = self.names.iter().position(|n| n == name)?;
+        Some(
+            self.times
+                .iter()
+                .zip(&self.values)
+                .map(|(&t, v)| (t, v[k]))
+                .collect(),
+        )
+    }
+}
+
+/// What run.json records.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunSummary {
+    pub case: String,
+    pub case_file: String,
+    pub dx: f64,
+    pub h: f64,
+    pub c0: f64,
+    pub kernel: String,
+    pub fluid_particles: usize,
+    pub wall_particles: usize,
+    pub steps: u64,
+    pub wall_seconds: f64,
+    pub sim_seconds: f64,
+    pub dt_min: f64,
+    pub dt_max: f64,
+    pub max_density_error: f64,
+    pub mass_start: f64,
+    pub mass_end: f64,
+    /// Fluid particles outside the tank or inside an obstacle at the end.
+    pub particles_outside: usize,
+    pub particle_steps_per_second: f64,
+    pub effects: Vec<String>,
+    pub threads: usize,
+    pub version: String,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolverError {
+    pub t: f64,
+    pub message: String,
+}
+
+impl std::fmt::Display for SolverError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "at t = {:.6} s: {}", self.t, self.message)
+    }
+}
+
+impl std::error::Error for SolverError {}
+
+pub struct RunOutput {
+    pub series: ProbeSeries,
+    pub summary: RunSummary,
+    pub sim: Simulation,
+}
+
+/// Runs `case` to `until` seconds; `progress` is called after every step.
+pub fn run(
+    case: &Case,
+    until: f64,
+    mut progress: impl FnMut(&Simulation),
+) -> Result<RunOutput, SolverError> {
+    let started = Instant::now();
+    let mut sim = case.build();
+    let probes = ProbeSet::from_case(case);
+    let domain = case.domain();
+    let interval = case.spec.time.output_interval;
+    let mass_start = sim.fluid.mass * sim.fluid.len() as f64;
+    let mut series = ProbeSeries {
+        names: probes.names.clone(),
+        ..ProbeSeries::default()
+    };
+    let mut record = |sim: &Simulation| {
+        series.times.push(sim.t);
+        series.values.push(probes.sample(sim));
+    };
+    record(&sim);
+    let mut k = 1u64;
+    loop {
+        // Output times are k · interval, computed from k so that rounding does not accumulate.
+        let target = round_time(k as f64 * interval).min(until);
+        while sim.t < target - 1e-12 * interval {
+            // Land exactly on the output time.
+            sim.dt = sim.dt.min(target - sim.t);
+            sim.step();
+            progress(&sim);
+        }
+        sim.t = target;
+        check_finite(&sim)?;
+        record(&sim);
+        if target >= until {
+            break;
+        }
+        k += 1;
+    }
+    let wall_seconds = started.elapsed().as_secs_f64();
+    let particles_outside = sim
+        .fluid
+        .pos
+        .iter()
+        .filter(|&&p| !domain.contains(p))
+        .count();
+    let summary = RunSummary {
+        case: case.name().to_string(),
+        case_file: case.path.display().to_string(),
+        dx: case.dx(),
+        h: case.h(),
+        c0: case.c0(),
+        kernel: format!("{:?}", case.spec.resolution.kernel),
+        fluid_particles: sim.fluid.len(),
+        wall_particles: sim.walls.len(),
+        steps: sim.steps,
+        wall_seconds,
+        sim_seconds: sim.t,
+        dt_min: sim.stats.dt_min,
+        dt_max: sim.stats.dt_max,
+        max_density_error: sim.stats.max_density_error,
+        mass_start,
+        mass_end: sim.fluid.mass * sim.fluid.len() as f64,
+        particles_outside,
+        particle_steps_per_second: sim.fluid.len() as f64 * sim.steps as f64 / wall_seconds,
+        effects: case.effect_names().iter().map(|s| s.to_string()).collect(),
+        threads: rayon::current_num_threads(),
+        version: env!("CARGO_PKG_VERSION").to_string(),
+    };
+    Ok(RunOutput {
+        series,
+        summary,
+        sim,
+    })
+}
+
+fn check_finite(sim: &Simulation) -> Result<(), SolverError> {
+    let f = &sim.fluid;
+    let bad = (0..f.len())
+        .find(|&i| !(f.pos[i].is_finite() && f.vel[i].is_finite() && f.rho[i].is_finite()));
+    match bad {
+        Some(i) => Err(SolverError {
+            t: sim.t,
+            message: format!(
+                "particle {} has a non-finite state (position {}, velocity {}, density {}); \
+                 try a smaller time.cfl, a finer dx or more density diffusion",
+                f.id[i], f.pos[i], f.vel[i], f.rho[i]
+            ),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Rounds a sampling time to the nanosecond so that probes.csv reads 0.7, not 0.7000000000000001.
+fn round_time(t: f64) -> f64 {
+    (t * 1e9).round() / 1e9
+}

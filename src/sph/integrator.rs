@@ -1,0 +1,238 @@
+//! Time integration: a second-order symmetric splitting in which positions and densities are
+//! advanced by half steps around a full velocity step (Zhang, Hu & Adams 2017, J. Comput. Phys.
+//! 335, §3.3, the scheme of SPHinXsys):
+//!
+//! ```text
+//! ρ ← ρ + dt/2 ρ̇,  x ← x + dt/2 v        (ρ̇ from the end of the previous step)
+//! v ← v + dt a(x, ρ)                      (forces at the half step)
+//! x ← x + dt/2 v,  ρ̇ = ρ̇(x, v),  ρ ← ρ + dt/2 ρ̇
+//! ```
+//!
+//! Each half uses derivatives of the freshest state, which keeps the acoustic coupling between
+//! density and velocity stable; updating both from one stale evaluation would amount to forward
+//! Euler for sound waves and grow without bound.
+
+use super::effects::{BodyForce, Tait};
+use super::neighbours::{CellGrid, CellSorter, CellStarts, permute};
+use super::particles::{Fluid, Rates, Walls};
+use super::scheme::{self, Neighbourhood, PairEffects, Scheme};
+use glam::DVec2;
+use rayon::prelude::*;
+
+/// Everything the solver needs besides the particles.
+#[derive(Clone, Debug)]
+pub struct SolverConfig {
+    pub effects: PairEffects,
+    pub eos: Tait,
+    pub body: BodyForce,
+    /// Courant number of the acoustic limit dt ≤ cfl · h / (c0 + |v|max).
+    pub cfl: f64,
+    /// Box the neighbour grid covers (particles outside still work, only slower).
+    pub bounds: (DVec2, DVec2),
+}
+
+/// Running extremes over a run, for run.json and the health checks.
+#[derive(Clone, Copy, Debug)]
+pub struct RunStats {
+    pub dt_min: f64,
+    pub dt_max: f64,
+    /// max |ρ/ρ0 − 1| over all fluid particles and all steps.
+    pub max_density_error: f64,
+}
+
+/// A fluid and its walls advancing in time.
+pub struct Simulation {
+    pub fluid: Fluid,
+    pub walls: Walls,
+    pub t: f64,
+    pub dt: f64,
+    pub steps: u64,
+    pub stats: RunStats,
+    /// Speed and acceleration extremes of the current state.
+    pub max_speed: f64,
+    config: SolverConfig,
+    scheme: Box<dyn Scheme>,
+    rates: Rates,
+    nb: Neighbourhood,
+    sorter: CellSorter,
+    scratch_vec: Vec<DVec2>,
+    scratch_f64: Vec<f64>,
+    scratch_u32: Vec<u32>,
+}
+
+impl Simulation {
+    pub fn new(mut fluid: Fluid, mut walls: Walls, config: SolverConfig) -> Self {
+        let support = 2.0 * config.effects.h;
+        let grid = CellGrid::new(config.bounds.0, config.bounds.1, support);
+        let mut sorter = CellSorter::default();
+        // Walls do not move in the tank frame: sort them once.
+        let mut wall_cells = CellStarts::default();
+        sorter.sort(&grid, &walls.pos, &mut wall_cells);
+        let mut sv = Vec::new();
+        let mut sf = Vec::new();
+        permute(&mut walls.pos, &sorter.order, &mut sv);
+        permute(&mut walls.mass, &sorter.order, &mut sf);
+        let nw = walls.len();
+        walls.p = vec![0.0; nw];
+        walls.rho = vec![config.eos.rho0; nw];
+        walls.ghost_vel = vec![DVec2::ZERO; nw];
+        let n = fluid.len();
+        fluid.p = vec![0.0; n];
+        let scheme = scheme::assemble(config.effects, config.eos);
+        let mut sim = Self {
+            fluid,
+            walls,
+            t: 0.0,
+            dt: 0.0,
+            steps: 0,
+            stats: RunStats {
+                dt_min: f64::INFINITY,
+                dt_max: 0.0,
+                max_density_error: 0.0,
+            },
+            max_speed: 0.0,
+            config,
+            scheme,
+            rates: Rates {
+                acc: vec![DVec2::ZERO; n],
+                drho: vec![0.0; n],
+            },
+            nb: Neighbourhood {
+                grid,
+                fluid_cells: CellStarts::default(),
+                wall_cells,
+            },
+            sorter,
+            scratch_vec: sv,
+            scratch_f64: sf,
+            scratch_u32: Vec::new(),
+        };
+        sim.sort_fluid();
+        sim.forces();
+        sim.density_rate();
+        sim.finish_step();
+        sim
+    }
+
+    pub fn config(&self) -> &SolverConfig {
+        &self.config
+    }
+
+    pub fn neighbourhood(&self) -> &Neighbourhood {
+        &self.nb
+    }
+
+    /// dv/dt and dρ/dt of the current state's last evaluation.
+    pub fn rates(&self) -> &Rates {
+        &self.rates
+    }
+
+    /// Advances one time step dt (chosen at the end of the previous step).
+    pub fn step(&mut self) {
+        let dt = self.dt;
+        let half = 0.5 * dt;
+        self.drift_half(half, true);
+        self.sort_fluid();
+        self.t += half;
+        self.forces();
+        let Fluid { vel, .. } = &mut self.fluid;
+        vel.par_iter_mut()
+            .zip(self.rates.acc.par_iter())
+            .for_each(|(v, a)| *v += dt * *a);
+        self.drift_half(half, false);
+        self.t += half;
+        self.sort_fluid();
+        self.density_rate();
+        let Fluid { rho, .. } = &mut self.fluid;
+        rho.par_iter_mut()
+            .zip(self.rates.drho.par_iter())
+            .for_each(|(r, d)| *r += half * *d);
+        self.steps += 1;
+        self.finish_step();
+    }
+
+    /// x ← x + dt/2 v, and, if `density`, ρ ← ρ + dt/2 ρ̇.
+    fn drift_half(&mut self, half: f64, density: bool) {
+        let Fluid { pos, vel, rho, .. } = &mut self.fluid;
+        pos.par_iter_mut()
+            .zip(vel.par_iter())
+            .for_each(|(x, v)| *x += half * *v);
+        if density {
+            rho.par_iter_mut()
+                .zip(self.rates.drho.par_iter())
+                .for_each(|(r, d)| *r += half * *d);
+        }
+    }
+
+    /// Re-sorts the fluid by cell so that neighbours sit close in memory and the cell lists are
+    /// exact for the current positions. The derivatives follow their particles.
+    fn sort_fluid(&mut self) {
+        let f = &mut self.fluid;
+        self.sorter
+            .sort(&self.nb.grid, &f.pos, &mut self.nb.fluid_cells);
+        let order = &self.sorter.order;
+        permute(&mut f.pos, order, &mut self.scratch_vec);
+        permute(&mut f.vel, order, &mut self.scratch_vec);
+        permute(&mut f.rho, order, &mut self.scratch_f64);
+        permute(&mut f.id, order, &mut self.scratch_u32);
+        permute(&mut self.rates.drho, order, &mut self.scratch_f64);
+        permute(&mut self.rates.acc, order, &mut self.scratch_vec);
+    }
+
+    fn forces(&mut self) {
+        let body = self.config.body.at(self.t);
+        self.scheme.forces(
+            body,
+            &self.nb,
+            &mut self.fluid,
+            &mut self.walls,
+            &mut self.rates.acc,
+        );
+    }
+
+    fn density_rate(&mut self) {
+        let body = self.config.body.at(self.t);
+        self.scheme.density_rate(
+            body,
+            &self.nb,
+            &self.fluid,
+            &self.walls,
+            &mut self.rates.drho,
+        );
+    }
+
+    /// Chooses the next dt (Monaghan 1992 §10: acoustic and force limits) and updates statistics.
+    fn finish_step(&mut self) {
+        let rho0 = self.config.eos.rho0;
+        let max_v2 = self
+            .fluid
+            .vel
+            .par_iter()
+            .map(|v| v.length_squared())
+            .reduce(|| 0.0, f64::max);
+        let max_a2 = self
+            .rates
+            .acc
+            .par_iter()
+            .map(|a| a.length_squared())
+            .reduce(|| 0.0, f64::max);
+        let max_err = self
+            .fluid
+            .rho
+            .par_iter()
+            .map(|&r| (r / rho0 - 1.0).abs())
+            .reduce(|| 0.0, f64::max);
+        let e = &self.config.effects;
+        self.max_speed = max_v2.sqrt();
+        let acoustic = self.config.cfl * e.h / (e.c0 + self.max_speed);
+        let force = 0.25 * (e.h / max_a2.sqrt().max(1e-300)).sqrt();
+        // Morris et al. 1997, eq. 15.
+        let viscous = e
+            .laminar_viscosity
+            .map_or(f64::INFINITY, |nu| 0.125 * e.h * e.h / nu);
+        self.dt = acoustic.min(force).min(viscous);
+        self.stats.dt_min = self.stats.dt_min.min(self.dt);
+        self.stats.dt_max = self.stats.dt_max.max(self.dt);
+        self.stats.max_density_error = self.stats.max_density_error.max(max_err);
+    }
+}

@@ -1,0 +1,158 @@
+//! Smoothing kernels in 2D, both with support radius 2h.
+
+use std::f64::consts::PI;
+
+/// A radial smoothing kernel W(r, h) with compact support 2h.
+pub trait Kernel: Copy + Send + Sync + 'static {
+    /// W(r).
+    fn w(&self, r: f64) -> f64;
+    /// W'(r) / r, so that ∇_i W_ij = (r_i − r_j) · grad_factor(|r_ij|).
+    fn grad_factor(&self, r: f64) -> f64;
+}
+
+/// Monaghan's cubic spline, paper eq. 4: W = C { 2/3 − q² + q³/2 (q < 1); (2 − q)³/6 (q < 2) },
+/// q = r/h, with C = 15 / (7π h²) in 2D so that ∫W = 1.
+#[derive(Clone, Copy, Debug)]
+pub struct CubicSpline {
+    inv_h: f64,
+    norm: f64,
+}
+
+impl CubicSpline {
+    pub fn new(h: f64) -> Self {
+        Self {
+            inv_h: 1.0 / h,
+            norm: 15.0 / (7.0 * PI * h * h),
+        }
+    }
+}
+
+impl Kernel for CubicSpline {
+    #[inline(always)]
+    fn w(&self, r: f64) -> f64 {
+        let q = r * self.inv_h;
+        if q < 1.0 {
+            self.norm * (2.0 / 3.0 - q * q + 0.5 * q * q * q)
+        } else if q < 2.0 {
+            let t = 2.0 - q;
+            self.norm * t * t * t / 6.0
+        } else {
+            0.0
+        }
+    }
+
+    #[inline(always)]
+    fn grad_factor(&self, r: f64) -> f64 {
+        // dW/dq = C { −2q + 1.5 q² ; −(2 − q)²/2 }, dW/dr = dW/dq / h.
+        let q = r * self.inv_h;
+        let dwdq = if q < 1.0 {
+            -2.0 * q + 1.5 * q * q
+        } else if q < 2.0 {
+            let t = 2.0 - q;
+            -0.5 * t * t
+        } else {
+            return 0.0;
+        };
+        if r > 0.0 {
+            self.norm * dwdq * self.inv_h / r
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Wendland C2 in 2D (Wendland 1995; Dehnen & Aly 2012, table 1):
+/// W = 7 / (4π h²) (1 − q/2)⁴ (1 + 2q), q = r/h < 2.
+#[derive(Clone, Copy, Debug)]
+pub struct WendlandC2 {
+    inv_h: f64,
+    norm: f64,
+}
+
+impl WendlandC2 {
+    pub fn new(h: f64) -> Self {
+        Self {
+            inv_h: 1.0 / h,
+            norm: 7.0 / (4.0 * PI * h * h),
+        }
+    }
+}
+
+impl Kernel for WendlandC2 {
+    #[inline(always)]
+    fn w(&self, r: f64) -> f64 {
+        let q = r * self.inv_h;
+        if q < 2.0 {
+            let t = 1.0 - 0.5 * q;
+            let t2 = t * t;
+            self.norm * t2 * t2 * (1.0 + 2.0 * q)
+        } else {
+            0.0
+        }
+    }
+
+    #[inline(always)]
+    fn grad_factor(&self, r: f64) -> f64 {
+        // dW/dq = C · (−5 q) (1 − q/2)³, so W'/r = −5 C (1 − q/2)³ / h².
+        let q = r * self.inv_h;
+        if q < 2.0 {
+            let t = 1.0 - 0.5 * q;
+            -5.0 * self.norm * t * t * t * self.inv_h * self.inv_h
+        } else {
+            0.0
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// ∫ W dA over the plane, by the midpoint rule on a fine polar grid.
+    fn integral<K: Kernel>(k: &K, h: f64) -> f64 {
+        let n = 20_000;
+        let dr = 2.0 * h / n as f64;
+        (0..n)
+            .map(|i| {
+                let r = (i as f64 + 0.5) * dr;
+                k.w(r) * 2.0 * PI * r * dr
+            })
+            .sum()
+    }
+
+    fn check_gradient<K: Kernel>(k: &K, h: f64) {
+        for i in 1..40 {
+            let r = i as f64 * 0.05 * h;
+            let e = 1e-7 * h;
+            let fd = (k.w(r + e) - k.w(r - e)) / (2.0 * e);
+            let analytic = k.grad_factor(r) * r;
+            assert!(
+                (fd - analytic).abs() <= 1e-5 * k.w(0.0) / h,
+                "r/h = {}: finite difference {fd}, analytic {analytic}",
+                r / h
+            );
+        }
+    }
+
+    #[test]
+    fn kernels_are_normalised() {
+        let h = 0.0123;
+        assert!((integral(&CubicSpline::new(h), h) - 1.0).abs() < 1e-6);
+        assert!((integral(&WendlandC2::new(h), h) - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn gradients_match_finite_differences() {
+        let h = 0.004;
+        check_gradient(&CubicSpline::new(h), h);
+        check_gradient(&WendlandC2::new(h), h);
+    }
+
+    #[test]
+    fn kernels_vanish_outside_support() {
+        let h = 0.5;
+        assert_eq!(CubicSpline::new(h).w(2.0 * h), 0.0);
+        assert_eq!(WendlandC2::new(h).w(2.0 * h + 1e-12), 0.0);
+        assert_eq!(CubicSpline::new(h).grad_factor(2.5 * h), 0.0);
+    }
+}

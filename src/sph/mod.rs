@@ -1,0 +1,14 @@
+//! The solver: particles, kernels, neighbour search, effects, their assembly into a scheme, and
+//! the time integrator. It knows nothing of case files, terminals or pixels.
+
+pub mod effects;
+pub mod integrator;
+pub mod kernel;
+pub mod neighbours;
+pub mod particles;
+pub mod scheme;
+pub mod walls;
+
+pub use integrator::{RunStats, Simulation, SolverConfig};
+pub use particles::{Fluid, Walls};
+pub use scheme::{KernelKind, PairEffects};

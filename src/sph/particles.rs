@@ -1,0 +1,56 @@
+//! Particle storage as structure of arrays: each field is one contiguous vector, so the hot
+//! loops stream through memory.
+
+use glam::DVec2;
+
+/// The water. All fluid particles carry the same mass ρ0·dx².
+#[derive(Clone, Debug, Default)]
+pub struct Fluid {
+    pub pos: Vec<DVec2>,
+    pub vel: Vec<DVec2>,
+    pub rho: Vec<f64>,
+    /// Pressure from the equation of state, refreshed before each force evaluation.
+    pub p: Vec<f64>,
+    /// Identity given at set-up, kept through the re-sorting by cell.
+    pub id: Vec<u32>,
+    pub mass: f64,
+}
+
+impl Fluid {
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+}
+
+/// Time derivatives of the fluid state, from one force evaluation.
+#[derive(Clone, Debug, Default)]
+pub struct Rates {
+    pub acc: Vec<DVec2>,
+    pub drho: Vec<f64>,
+}
+
+/// Fixed wall particles (tank walls and obstacles), several layers deep. Their pressure,
+/// density and ghost velocity are extrapolated from the fluid before each force evaluation.
+#[derive(Clone, Debug, Default)]
+pub struct Walls {
+    pub pos: Vec<DVec2>,
+    pub mass: Vec<f64>,
+    pub p: Vec<f64>,
+    pub rho: Vec<f64>,
+    /// Velocity the fluid sees in viscous terms (no-slip: mirrored fluid velocity).
+    pub ghost_vel: Vec<DVec2>,
+}
+
+impl Walls {
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+}

@@ -1,0 +1,315 @@
+//! Assembles one force evaluation from the effects a case declares. The choice is made once, when
+//! the scheme is built: each combination of effects is its own monomorphised loop, so an effect
+//! the case does not declare is not even a branch in the hot loop.
+
+use super::effects::{
+    ArtificialViscosity, DeltaSph, DensityTerm, LaminarViscosity, MomentumTerm, Pair, Tait,
+};
+use super::kernel::{CubicSpline, Kernel, WendlandC2};
+use super::neighbours::{CellGrid, CellStarts};
+use super::particles::{Fluid, Walls};
+use super::walls;
+use glam::DVec2;
+use rayon::prelude::*;
+
+/// The kernels a case can choose.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KernelKind {
+    CubicSpline,
+    WendlandC2,
+}
+
+/// The pairwise effects of a case, with their parameters (None: not declared).
+#[derive(Clone, Copy, Debug)]
+pub struct PairEffects {
+    pub kernel: KernelKind,
+    pub h: f64,
+    pub c0: f64,
+    pub rho0: f64,
+    /// Monaghan's alpha.
+    pub artificial_viscosity: Option<f64>,
+    /// Kinematic viscosity ν [m²/s].
+    pub laminar_viscosity: Option<f64>,
+    /// delta-SPH coefficient δ.
+    pub density_diffusion: Option<f64>,
+    /// Walls also act through the viscous terms (no-slip); otherwise they are free-slip.
+    pub no_slip: bool,
+}
+
+/// Where the particles are: the grid and each set's cell ranges.
+#[derive(Clone, Debug)]
+pub struct Neighbourhood {
+    pub grid: CellGrid,
+    pub fluid_cells: CellStarts,
+    pub wall_cells: CellStarts,
+}
+
+/// The two evaluations of a time step: forces (equation of state, wall extrapolation, momentum
+/// equation) and the density rate (continuity equation and density diffusion). They are separate
+/// passes because a stable time integrator needs the density rate with the velocities the forces
+/// have just produced (see [`crate::sph::integrator`]).
+pub trait Scheme: Send + Sync {
+    /// Refreshes fluid and wall pressures and writes dv/dt of every fluid particle.
+    fn forces(
+        &self,
+        body: DVec2,
+        nb: &Neighbourhood,
+        fluid: &mut Fluid,
+        walls: &mut Walls,
+        acc: &mut [DVec2],
+    );
+    /// Writes dρ/dt of every fluid particle.
+    fn density_rate(
+        &self,
+        body: DVec2,
+        nb: &Neighbourhood,
+        fluid: &Fluid,
+        walls: &Walls,
+        drho: &mut [f64],
+    );
+}
+
+/// Builds the loop specialised for exactly the declared effects.
+pub fn assemble(effects: PairEffects, eos: Tait) -> Box<dyn Scheme> {
+    match effects.kernel {
+        KernelKind::CubicSpline => with_viscosity(CubicSpline::new(effects.h), effects, eos),
+        KernelKind::WendlandC2 => with_viscosity(WendlandC2::new(effects.h), effects, eos),
+    }
+}
+
+fn with_viscosity<K: Kernel>(kernel: K, e: PairEffects, eos: Tait) -> Box<dyn Scheme> {
+    let artificial = e
+        .artificial_viscosity
+        .map(|a| ArtificialViscosity::new(a, e.c0, e.h));
+    let laminar = e.laminar_viscosity.map(|nu| LaminarViscosity::new(nu, e.h));
+    match (artificial, laminar) {
+        (None, None) => with_walls(kernel, (), e, eos),
+        (Some(a), None) => with_walls(kernel, a, e, eos),
+        (None, Some(l)) => with_walls(kernel, l, e, eos),
+        (Some(a), Some(l)) => with_walls(kernel, (a, l), e, eos),
+    }
+}
+
+fn with_walls<K: Kernel, V: MomentumTerm + Copy + 'static>(
+    kernel: K,
+    viscosity: V,
+    e: PairEffects,
+    eos: Tait,
+) -> Box<dyn Scheme> {
+    if e.no_slip {
+        with_diffusion(kernel, viscosity, viscosity, e, eos)
+    } else {
+        with_diffusion(kernel, viscosity, (), e, eos)
+    }
+}
+
+fn with_diffusion<K: Kernel, V, VW>(
+    kernel: K,
+    viscosity: V,
+    wall_viscosity: VW,
+    e: PairEffects,
+    eos: Tait,
+) -> Box<dyn Scheme>
+where
+    V: MomentumTerm + 'static,
+    VW: MomentumTerm + 'static,
+{
+    fn boxed<
+        K: Kernel,
+        V: MomentumTerm + 'static,
+        VW: MomentumTerm + 'static,
+        D: DensityTerm + 'static,
+    >(
+        kernel: K,
+        h: f64,
+        eos: Tait,
+        viscosity: V,
+        wall_viscosity: VW,
+        diffusion: D,
+    ) -> Box<dyn Scheme> {
+        Box::new(Fused {
+            kernel,
+            support2: 4.0 * h * h,
+            eos,
+            viscosity,
+            wall_viscosity,
+            diffusion,
+        })
+    }
+    match e.density_diffusion {
+        Some(delta) => {
+            let diffusion = DeltaSph::new(delta, e.h, e.c0, e.rho0);
+            boxed(kernel, e.h, eos, viscosity, wall_viscosity, diffusion)
+        }
+        None => boxed(kernel, e.h, eos, viscosity, wall_viscosity, ()),
+    }
+}
+
+/// The loops specialised for one combination of effects. Each pass computes, in one sweep over a
+/// particle's neighbours, everything its declared effects need.
+struct Fused<K, V, VW, D> {
+    kernel: K,
+    support2: f64,
+    eos: Tait,
+    viscosity: V,
+    wall_viscosity: VW,
+    diffusion: D,
+}
+
+impl<K, V, VW, D> Scheme for Fused<K, V, VW, D>
+where
+    K: Kernel,
+    V: MomentumTerm,
+    VW: MomentumTerm,
+    D: DensityTerm,
+{
+    fn forces(
+        &self,
+        body: DVec2,
+        nb: &Neighbourhood,
+        fluid: &mut Fluid,
+        walls: &mut Walls,
+        acc: &mut [DVec2],
+    ) {
+        let eos = self.eos;
+        fluid
+            .p
+            .par_iter_mut()
+            .zip(fluid.rho.par_iter())
+            .for_each(|(p, &rho)| *p = eos.pressure(rho));
+        walls::extrapolate(&self.kernel, self.support2, &eos, body, nb, fluid, walls);
+        let (fluid, walls) = (&*fluid, &*walls);
+        acc.par_iter_mut()
+            .enumerate()
+            .for_each(|(i, a)| *a = body + self.acceleration(i, nb, fluid, walls));
+    }
+
+    fn density_rate(
+        &self,
+        body: DVec2,
+        nb: &Neighbourhood,
+        fluid: &Fluid,
+        walls: &Walls,
+        drho: &mut [f64],
+    ) {
+        drho.par_iter_mut()
+            .enumerate()
+            .for_each(|(i, d)| *d = self.density_change(i, body, nb, fluid, walls));
+    }
+}
+
+impl<K, V, VW, D> Fused<K, V, VW, D>
+where
+    K: Kernel,
+    V: MomentumTerm,
+    VW: MomentumTerm,
+    D: DensityTerm,
+{
+    /// Symmetric pressure force (paper eq. 7) plus the declared viscous terms; walls enter with
+    /// their extrapolated pressure (Adami et al. 2012) and, if no-slip, their ghost velocity.
+    #[inline(always)]
+    fn acceleration(&self, i: usize, nb: &Neighbourhood, fluid: &Fluid, walls: &Walls) -> DVec2 {
+        let xi = fluid.pos[i];
+        let vi = fluid.vel[i];
+        let rho_i = fluid.rho[i];
+        let p_term_i = fluid.p[i] / (rho_i * rho_i);
+        let m = fluid.mass;
+        let mut acc = DVec2::ZERO;
+        nb.grid
+            .for_each_neighbour_range(&nb.fluid_cells, xi, |range| {
+                for j in range {
+                    let r = xi - fluid.pos[j];
+                    let r2 = r.length_squared();
+                    if r2 >= self.support2 || j == i {
+                        continue;
+                    }
+                    let grad = r * self.kernel.grad_factor(r2.sqrt());
+                    let rho_j = fluid.rho[j];
+                    acc -= m * (p_term_i + fluid.p[j] / (rho_j * rho_j)) * grad;
+                    acc += self.viscosity.acc(&Pair {
+                        r,
+                        r2,
+                        grad,
+                        v_ij: vi - fluid.vel[j],
+                        rho_i,
+                        rho_j,
+                        mass_j: m,
+                    });
+                }
+            });
+        nb.grid
+            .for_each_neighbour_range(&nb.wall_cells, xi, |range| {
+                for w in range {
+                    let r = xi - walls.pos[w];
+                    let r2 = r.length_squared();
+                    if r2 >= self.support2 {
+                        continue;
+                    }
+                    let grad = r * self.kernel.grad_factor(r2.sqrt());
+                    let rho_w = walls.rho[w];
+                    let m_w = walls.mass[w];
+                    acc -= m_w * (p_term_i + walls.p[w] / (rho_w * rho_w)) * grad;
+                    acc += self.wall_viscosity.acc(&Pair {
+                        r,
+                        r2,
+                        grad,
+                        v_ij: vi - walls.ghost_vel[w],
+                        rho_i,
+                        rho_j: rho_w,
+                        mass_j: m_w,
+                    });
+                }
+            });
+        acc
+    }
+
+    /// Continuity equation (paper eq. 8; with ∇ taken at particle i the sum carries a + sign)
+    /// plus the declared density diffusion. Walls are at rest in the tank frame.
+    #[inline(always)]
+    fn density_change(
+        &self,
+        i: usize,
+        body: DVec2,
+        nb: &Neighbourhood,
+        fluid: &Fluid,
+        walls: &Walls,
+    ) -> f64 {
+        let xi = fluid.pos[i];
+        let vi = fluid.vel[i];
+        let rho_i = fluid.rho[i];
+        let m = fluid.mass;
+        let mut drho = 0.0;
+        nb.grid
+            .for_each_neighbour_range(&nb.fluid_cells, xi, |range| {
+                for j in range {
+                    let r = xi - fluid.pos[j];
+                    let r2 = r.length_squared();
+                    if r2 >= self.support2 || j == i {
+                        continue;
+                    }
+                    let grad = r * self.kernel.grad_factor(r2.sqrt());
+                    let pair = Pair {
+                        r,
+                        r2,
+                        grad,
+                        v_ij: vi - fluid.vel[j],
+                        rho_i,
+                        rho_j: fluid.rho[j],
+                        mass_j: m,
+                    };
+                    drho += m * pair.v_ij.dot(grad) + self.diffusion.drho(&pair, body);
+                }
+            });
+        nb.grid
+            .for_each_neighbour_range(&nb.wall_cells, xi, |range| {
+                for w in range {
+                    let r = xi - walls.pos[w];
+                    let r2 = r.length_squared();
+                    if r2 < self.support2 {
+                        drho += walls.mass[w] * vi.dot(r * self.kernel.grad_factor(r2.sqrt()));
+                    }
+                }
+            });
+        drho
+    }
+}

@@ -1,0 +1,66 @@
+//! Wall boundary condition of Adami, Hu & Adams (2012, J. Comput. Phys. 231, eqs. 22, 27, 28):
+//! each wall particle takes the pressure the fluid around it implies, including the hydrostatic
+//! part along the wall's own acceleration, so that the wall pushes back exactly as hard as the
+//! fluid presses and no particle crosses it.
+
+use super::effects::Tait;
+use super::kernel::Kernel;
+use super::particles::{Fluid, Walls};
+use super::scheme::Neighbourhood;
+use glam::DVec2;
+use rayon::prelude::*;
+
+/// p_w = (Σ_f p_f W_wf + (g − a_w)·Σ_f ρ_f r_wf W_wf) / Σ_f W_wf (Adami eq. 27), with the walls at
+/// rest in the tank frame (a_w = 0; the frame's acceleration is part of `body`).
+/// No-slip ghost velocity: v_w = 2 v_wall − Σ_f v_f W_wf / Σ_f W_wf (Adami eq. 22), v_wall = 0.
+/// Negative wall pressure is clipped to zero: a wall must not pull fluid towards itself.
+pub fn extrapolate<K: Kernel>(
+    kernel: &K,
+    support2: f64,
+    eos: &Tait,
+    body: DVec2,
+    nb: &Neighbourhood,
+    fluid: &Fluid,
+    walls: &mut Walls,
+) {
+    let Walls {
+        pos,
+        p,
+        rho,
+        ghost_vel,
+        ..
+    } = walls;
+    pos.par_iter()
+        .zip(p.par_iter_mut())
+        .zip(rho.par_iter_mut())
+        .zip(ghost_vel.par_iter_mut())
+        .for_each(|(((&xw, pw), rhow), vw)| {
+            let mut sum_w = 0.0;
+            let mut sum_pw = 0.0;
+            let mut sum_rho_r = DVec2::ZERO;
+            let mut sum_v = DVec2::ZERO;
+            nb.grid
+                .for_each_neighbour_range(&nb.fluid_cells, xw, |range| {
+                    for f in range {
+                        let r = xw - fluid.pos[f];
+                        let r2 = r.length_squared();
+                        if r2 < support2 {
+                            let w = kernel.w(r2.sqrt());
+                            sum_w += w;
+                            sum_pw += fluid.p[f] * w;
+                            sum_rho_r += fluid.rho[f] * w * r;
+                            sum_v += fluid.vel[f] * w;
+                        }
+                    }
+                });
+            if sum_w > 0.0 {
+                *pw = ((sum_pw + body.dot(sum_rho_r)) / sum_w).max(0.0);
+                *rhow = eos.density(*pw);
+                *vw = -sum_v / sum_w;
+            } else {
+                *pw = 0.0;
+                *rhow = eos.rho0;
+                *vw = DVec2::ZERO;
+            }
+        });
+}
