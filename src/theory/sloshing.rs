@@ -286,9 +286,13 @@ mod tests {
         let w = 7.5;
         for &t in &[0.0, 0.3, 1.0, 5.0] {
             let at = unit_response(w, w, t);
-            let near = unit_response(w, w * (1.0 + 1e-6), t);
+            // Detuning δ changes the response physically by O(δ (ωt)²): keep δ small.
+            let near = unit_response(w, w * (1.0 + 1e-8), t);
             assert!(at.is_finite());
-            assert!((at - near).abs() < 1e-5 * (at.abs() + 1e-3), "t = {t}");
+            assert!(
+                (at - near).abs() < 1e-5 * (at.abs() + 1e-3),
+                "t = {t}: {at} vs {near}"
+            );
         }
         // Driving the tank exactly at ω_1 gives a finite response whose envelope grows.
         let mut tank = project_tank(20);
