@@ -8,5 +8,6 @@ pub mod case;
 pub mod output;
 pub mod probes;
 pub mod run;
+pub mod snapshot;
 pub mod sph;
 pub mod theory;

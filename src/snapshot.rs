@@ -1,0 +1,66 @@
+//! Copies of the simulation state for readers that must not hold the solver: the terminal UI,
+//! the renderer, file writers. A snapshot is taken in one cheap copy and read at leisure.
+
+use crate::case::Case;
+use crate::case::setup::Domain;
+use crate::sph::Simulation;
+use glam::DVec2;
+use std::sync::Arc;
+
+/// What does not change during a run: the geometry and the wall particles.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub case_name: String,
+    pub dx: f64,
+    pub h: f64,
+    pub rho0: f64,
+    pub domain: Domain,
+    /// Wall layers' thickness [m], to draw walls as solid bands around the tank.
+    pub wall_thickness: f64,
+    pub wall_pos: Vec<DVec2>,
+}
+
+impl Scene {
+    pub fn new(case: &Case, sim: &Simulation) -> Self {
+        Self {
+            case_name: case.name().to_string(),
+            dx: case.dx(),
+            h: case.h(),
+            rho0: case.spec.fluid.density,
+            domain: case.domain(),
+            wall_thickness: case.wall_layers() as f64 * case.dx(),
+            wall_pos: sim.walls.pos.clone(),
+        }
+    }
+}
+
+/// The fluid at one instant, in the tank's frame, in SI units.
+#[derive(Clone, Debug)]
+pub struct Snapshot {
+    pub scene: Arc<Scene>,
+    pub t: f64,
+    pub steps: u64,
+    pub dt: f64,
+    pub pos: Vec<DVec2>,
+    pub vel: Vec<DVec2>,
+    pub pressure: Vec<f64>,
+    pub density: Vec<f64>,
+    /// max |ρ/ρ0 − 1| seen so far in the run.
+    pub max_density_error: f64,
+}
+
+impl Snapshot {
+    pub fn take(scene: &Arc<Scene>, sim: &Simulation) -> Self {
+        Self {
+            scene: Arc::clone(scene),
+            t: sim.t,
+            steps: sim.steps,
+            dt: sim.dt,
+            pos: sim.fluid.pos.clone(),
+            vel: sim.fluid.vel.clone(),
+            pressure: sim.fluid.p.clone(),
+            density: sim.fluid.rho.clone(),
+            max_density_error: sim.stats.max_density_error,
+        }
+    }
+}
