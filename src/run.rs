@@ -101,13 +101,7 @@ pub fn run(
     loop {
         // Output times are k · interval, computed from k so that rounding does not accumulate.
         let target = round_time(k as f64 * interval).min(until);
-        while sim.t < target - 1e-12 * interval {
-            // Land exactly on the output time.
-            sim.dt = sim.dt.min(target - sim.t);
-            sim.step();
-            progress(&sim);
-        }
-        sim.t = target;
+        sim.advance_to(target, &mut progress);
         check_finite(&sim)?;
         record(&sim);
         if target >= until {

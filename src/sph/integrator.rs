@@ -151,6 +151,20 @@ impl Simulation {
         self.finish_step();
     }
 
+    /// Steps until t reaches `target`, shortening the last step to land on it exactly;
+    /// `after_step` sees the state after every step.
+    pub fn advance_to(&mut self, target: f64, mut after_step: impl FnMut(&Simulation)) {
+        let tolerance = 1e-9 * self.dt.max(1e-12);
+        while self.t < target - tolerance {
+            self.dt = self.dt.min(target - self.t);
+            self.step();
+            after_step(self);
+        }
+        if (self.t - target).abs() <= tolerance {
+            self.t = target;
+        }
+    }
+
     /// x ← x + dt/2 v, and, if `density`, ρ ← ρ + dt/2 ρ̇.
     fn drift_half(&mut self, half: f64, density: bool) {
         let Fluid { pos, vel, rho, .. } = &mut self.fluid;
