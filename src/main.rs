@@ -30,10 +30,10 @@ enum Command {
         /// Case file, or the name of a case in ./cases (e.g. dam_break).
         case: String,
         /// Particle spacing in metres (overrides the case's resolution.dx).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         dx: Option<f64>,
         /// Simulated end time in seconds (overrides the case's time.end).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         until: Option<f64>,
         /// Output folder [default: out/<case name>].
         #[arg(long)]

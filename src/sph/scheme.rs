@@ -213,6 +213,8 @@ where
         let vi = fluid.vel[i];
         let rho_i = fluid.rho[i];
         let p_term_i = fluid.p[i] / (rho_i * rho_i);
+        // A wall pushes but never pulls: fluid in tension (p < 0) must not be sucked into it.
+        let p_term_i_wall = p_term_i.max(0.0);
         let m = fluid.mass;
         let mut acc = DVec2::ZERO;
         nb.grid
@@ -248,7 +250,7 @@ where
                     let grad = r * self.kernel.grad_factor(r2.sqrt());
                     let rho_w = walls.rho[w];
                     let m_w = walls.mass[w];
-                    acc -= m_w * (p_term_i + walls.p[w] / (rho_w * rho_w)) * grad;
+                    acc -= m_w * (p_term_i_wall + walls.p[w] / (rho_w * rho_w)) * grad;
                     acc += self.wall_viscosity.acc(&Pair {
                         r,
                         r2,

@@ -1,0 +1,137 @@
+//! Bad case files and arguments: one clear line naming the file and field, exit code 2, no panic.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn sphlab(args: &[&str]) -> (i32, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_sphlab"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// Writes the shipped dam_break case with one edit into a temporary file.
+fn edited_case(tag: &str, edit: impl Fn(String) -> String) -> PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("cases/dam_break.toml")).unwrap();
+    // Keep the reference files reachable from the temporary folder.
+    let text = text.replace(
+        "file = \"data/",
+        &format!("file = \"{}/cases/data/", root.display()),
+    );
+    let edited = edit(text.clone());
+    assert_ne!(edited, text, "the edit for {tag} changed nothing");
+    let dir = std::env::temp_dir().join(format!("sphlab_bad_input_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!("{tag}.toml"));
+    std::fs::write(&path, edited).unwrap();
+    path
+}
+
+fn assert_rejected(path: &Path, field: &str, reason: &str) {
+    let (code, stderr) = sphlab(&["run", path.to_str().unwrap(), "--until", "0.001"]);
+    assert_eq!(code, 2, "exit code for {}: stderr {stderr}", path.display());
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let line = stderr
+        .lines()
+        .find(|l| l.starts_with("error:"))
+        .expect("an error line");
+    assert_eq!(
+        stderr.lines().filter(|l| l.starts_with("error")).count(),
+        1,
+        "{stderr}"
+    );
+    assert!(
+        line.contains(&path.display().to_string()),
+        "file not named: {line}"
+    );
+    assert!(line.contains(field), "field {field} not named: {line}");
+    assert!(line.contains(reason), "reason {reason:?} not given: {line}");
+}
+
+#[test]
+fn typo_in_a_key_is_rejected() {
+    let p = edited_case("typo", |t| t.replace("h_over_dx = 1.2", "h_over_dz = 1.2"));
+    assert_rejected(&p, "resolution", "unknown field `h_over_dz`");
+}
+
+#[test]
+fn unknown_effect_is_rejected() {
+    let p = edited_case("effect", |t| {
+        t.replace(
+            "[effects.gravity]",
+            "[effects.surface_tension]\nsigma = 0.07\n\n[effects.gravity]",
+        )
+    });
+    assert_rejected(&p, "effects", "unknown field `surface_tension`");
+}
+
+#[test]
+fn missing_effect_parameter_is_rejected() {
+    let p = edited_case("missing", |t| t.replace("alpha = 0.1", ""));
+    assert_rejected(&p, "effects.artificial_viscosity", "missing field `alpha`");
+}
+
+#[test]
+fn wrong_type_is_rejected() {
+    let p = edited_case("type", |t| t.replace("width = 0.584", "width = \"wide\""));
+    assert_rejected(&p, "tank.width", "invalid type");
+}
+
+#[test]
+fn fluid_outside_the_tank_is_rejected() {
+    let p = edited_case("outside", |t| {
+        t.replacen("x = [0.0, 0.146]", "x = [0.0, 0.7]", 1)
+    });
+    assert_rejected(&p, "fluid_block[0].x", "outside the tank");
+}
+
+#[test]
+fn non_positive_dx_is_rejected() {
+    for dx in ["0.0", "-0.001"] {
+        let p = edited_case(&format!("dx{dx}"), |t| {
+            t.replace("dx = 0.00365", &format!("dx = {dx}"))
+        });
+        assert_rejected(&p, "resolution.dx", "positive");
+    }
+    let (code, stderr) = sphlab(&["run", "cases/dam_break.toml", "--dx", "-1"]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("--dx") && stderr.contains("positive"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn absurd_particle_count_and_cfl_are_rejected() {
+    let p = edited_case("huge", |t| t.replace("dx = 0.00365", "dx = 0.00001"));
+    assert_rejected(&p, "resolution.dx", "million particles");
+    let p = edited_case("cfl", |t| t.replace("cfl = 0.25", "cfl = 1.5"));
+    assert_rejected(&p, "time.cfl", "(0, 1]");
+}
+
+#[test]
+fn obstacle_overlapping_the_fluid_is_rejected() {
+    let p = edited_case("overlap", |t| {
+        t.replace(
+            "[effects.gravity]",
+            "[[obstacle]]\nx = [0.1, 0.2]\ny = [0.0, 0.05]\n\n[effects.gravity]",
+        )
+    });
+    assert_rejected(&p, "obstacle[0]", "overlaps fluid_block[0]");
+}
+
+#[test]
+fn missing_file_is_a_clear_error() {
+    let (code, stderr) = sphlab(&["run", "cases/no_such_case.toml"]);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("no_such_case.toml") && stderr.contains("cannot read"),
+        "{stderr}"
+    );
+}

@@ -1,0 +1,32 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use sphlab::case::Case;
+use sphlab::run::{RunOutput, run};
+use std::path::{Path, PathBuf};
+
+pub fn case_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("cases")
+        .join(format!("{name}.toml"))
+}
+
+pub fn load(name: &str) -> Case {
+    Case::load(&case_path(name)).expect("shipped case files are valid")
+}
+
+pub fn run_case(case: &Case, until: f64) -> RunOutput {
+    run(case, until, |_| {}).expect("run stays finite")
+}
+
+/// Checks shared by every validation run: no particle lost or outside the walls, mass exact.
+pub fn assert_conserved(out: &RunOutput) {
+    let s = &out.summary;
+    assert_eq!(
+        s.particles_outside, 0,
+        "{}: particles left the fluid domain",
+        s.case
+    );
+    assert_eq!(s.mass_start, s.mass_end, "{}: mass changed", s.case);
+    assert!(out.sim.fluid.pos.iter().all(|p| p.is_finite()));
+}
