@@ -3,8 +3,11 @@
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use sphlab::case::Case;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 #[derive(Parser)]
@@ -130,6 +133,12 @@ fn run(
         ProgressStyle::with_template("{bar:40.cyan/blue} {msg} [{elapsed_precise}, ETA {eta}]")
             .expect("valid template"),
     );
+    // Ctrl-C stops the run after the current step; what was done is still written.
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&stop);
+    if let Err(e) = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)) {
+        eprintln!("warning: Ctrl-C will not save partial results: {e}");
+    }
     let started = Instant::now();
     let mut last_draw = Instant::now();
     let result = pool.install(|| {
@@ -142,6 +151,11 @@ fn run(
                     "t = {:.4} s, dt = {:.2e} s, {:.0} steps/s",
                     sim.t, sim.dt, rate
                 ));
+            }
+            if stop.load(Ordering::Relaxed) {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
             }
         })
     });
@@ -172,7 +186,12 @@ fn run(
         out.display(),
         out.display()
     );
-    ExitCode::SUCCESS
+    if s.interrupted {
+        // The shell's convention for a command ended by SIGINT.
+        ExitCode::from(130)
+    } else {
+        ExitCode::SUCCESS
+    }
 }
 
 fn list_cases(dir: &Path) -> ExitCode {

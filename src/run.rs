@@ -5,6 +5,7 @@ use crate::case::Case;
 use crate::probes::ProbeSet;
 use crate::sph::Simulation;
 use serde::Serialize;
+use std::ops::ControlFlow;
 use std::time::Instant;
 
 /// Probe samples over time.
@@ -51,6 +52,8 @@ pub struct RunSummary {
     /// Fluid particles outside the tank or inside an obstacle at the end.
     pub particles_outside: usize,
     pub particle_steps_per_second: f64,
+    /// The run was stopped before `until` (Ctrl-C); the files hold what was done.
+    pub interrupted: bool,
     pub effects: Vec<String>,
     pub threads: usize,
     pub version: String,
@@ -76,11 +79,12 @@ pub struct RunOutput {
     pub sim: Simulation,
 }
 
-/// Runs `case` to `until` seconds; `progress` is called after every step.
+/// Runs `case` to `until` seconds. `progress` is called after every step; returning
+/// `ControlFlow::Break` stops the run there, keeping what was done.
 pub fn run(
     case: &Case,
     until: f64,
-    mut progress: impl FnMut(&Simulation),
+    mut progress: impl FnMut(&Simulation) -> ControlFlow<()>,
 ) -> Result<RunOutput, SolverError> {
     let started = Instant::now();
     let mut sim = case.build();
@@ -98,17 +102,20 @@ pub fn run(
     };
     record(&sim);
     let mut k = 1u64;
-    loop {
+    let interrupted = loop {
         // Output times are k · interval, computed from k so that rounding does not accumulate.
         let target = round_time(k as f64 * interval).min(until);
-        sim.advance_to(target, &mut progress);
+        let stopped = sim.advance_to(target, &mut progress).is_break();
         check_finite(&sim)?;
+        if stopped {
+            break true;
+        }
         record(&sim);
         if target >= until {
-            break;
+            break false;
         }
         k += 1;
-    }
+    };
     let wall_seconds = started.elapsed().as_secs_f64();
     let particles_outside = sim
         .fluid
@@ -135,6 +142,7 @@ pub fn run(
         mass_end: sim.fluid.mass * sim.fluid.len() as f64,
         particles_outside,
         particle_steps_per_second: sim.fluid.len() as f64 * sim.steps as f64 / wall_seconds,
+        interrupted,
         effects: case.effect_names().iter().map(|s| s.to_string()).collect(),
         threads: rayon::current_num_threads(),
         version: env!("CARGO_PKG_VERSION").to_string(),

@@ -18,6 +18,7 @@ use super::particles::{Fluid, Rates, Walls};
 use super::scheme::{self, Neighbourhood, PairEffects, Scheme};
 use glam::DVec2;
 use rayon::prelude::*;
+use std::ops::ControlFlow;
 
 /// Everything the solver needs besides the particles.
 #[derive(Clone, Debug)]
@@ -151,18 +152,23 @@ impl Simulation {
         self.finish_step();
     }
 
-    /// Steps until t reaches `target`, shortening the last step to land on it exactly;
-    /// `after_step` sees the state after every step.
-    pub fn advance_to(&mut self, target: f64, mut after_step: impl FnMut(&Simulation)) {
+    /// Steps until t reaches `target`, shortening the last step to land on it exactly.
+    /// `after_step` sees the state after every step and may stop early with `Break`.
+    pub fn advance_to(
+        &mut self,
+        target: f64,
+        mut after_step: impl FnMut(&Simulation) -> ControlFlow<()>,
+    ) -> ControlFlow<()> {
         let tolerance = 1e-9 * self.dt.max(1e-12);
         while self.t < target - tolerance {
             self.dt = self.dt.min(target - self.t);
             self.step();
-            after_step(self);
+            if (self.t - target).abs() <= tolerance {
+                self.t = target;
+            }
+            after_step(self)?;
         }
-        if (self.t - target).abs() <= tolerance {
-            self.t = target;
-        }
+        ControlFlow::Continue(())
     }
 
     /// x ← x + dt/2 v, and, if `density`, ρ ← ρ + dt/2 ρ̇.

@@ -16,7 +16,7 @@ pub fn load(name: &str) -> Case {
 }
 
 pub fn run_case(case: &Case, until: f64) -> RunOutput {
-    run(case, until, |_| {}).expect("run stays finite")
+    run(case, until, |_| std::ops::ControlFlow::Continue(())).expect("run stays finite")
 }
 
 /// Checks shared by every validation run: no particle lost or outside the walls, mass exact.

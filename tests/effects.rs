@@ -1,0 +1,36 @@
+//! The scheme is assembled from the declared effects only: an effect declared with a zero
+//! coefficient gives bit for bit what leaving it out gives, which shows the assembled loops
+//! differ by exactly that effect's term and nothing else.
+
+mod common;
+
+use sphlab::case::Case;
+
+fn still_water_with(edit: impl Fn(String) -> String, tag: &str) -> Case {
+    let text = std::fs::read_to_string(common::case_path("still_water")).unwrap();
+    let edited = edit(text.clone());
+    assert_ne!(edited, text);
+    let path =
+        std::env::temp_dir().join(format!("sphlab_effects_{tag}_{}.toml", std::process::id()));
+    std::fs::write(&path, edited).unwrap();
+    Case::load(&path).unwrap()
+}
+
+#[test]
+fn a_zero_effect_equals_an_absent_one() {
+    let zero = still_water_with(|t| t.replace("delta = 0.1", "delta = 0.0"), "zero");
+    let absent = still_water_with(
+        |t| t.replace("[effects.density_diffusion]\ndelta = 0.1\n", ""),
+        "absent",
+    );
+    assert!(zero.effect_names().contains(&"density_diffusion"));
+    assert!(!absent.effect_names().contains(&"density_diffusion"));
+    let a = common::run_case(&zero, 0.05);
+    let b = common::run_case(&absent, 0.05);
+    assert_eq!(a.series, b.series);
+    assert_eq!(a.sim.fluid.pos, b.sim.fluid.pos);
+    assert_eq!(a.sim.fluid.rho, b.sim.fluid.rho);
+    // And the effect does act when its coefficient is not zero.
+    let on = common::run_case(&common::load("still_water"), 0.05);
+    assert_ne!(on.sim.fluid.rho, b.sim.fluid.rho);
+}
