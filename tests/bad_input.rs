@@ -135,3 +135,11 @@ fn missing_file_is_a_clear_error() {
         "{stderr}"
     );
 }
+
+#[test]
+fn wendland_with_too_few_neighbours_is_rejected() {
+    let p = edited_case("wendland", |t| {
+        t.replace("kernel = \"cubic_spline\"", "kernel = \"wendland_c2\"")
+    });
+    assert_rejected(&p, "resolution.h_over_dx", "Wendland C2");
+}

@@ -34,3 +34,36 @@ fn a_zero_effect_equals_an_absent_one() {
     let on = common::run_case(&common::load("still_water"), 0.05);
     assert_ne!(on.sim.fluid.rho, b.sim.fluid.rho);
 }
+
+/// The options no shipped case uses still give a sane flow: Wendland C2 kernel, no-slip walls
+/// and laminar viscosity (water's ν = 1e-6 m²/s) keep still water at rest.
+#[test]
+fn wendland_no_slip_laminar_still_water_stays_at_rest() {
+    let case = still_water_with(
+        |t| {
+            t.replace("kernel = \"cubic_spline\"", "kernel = \"wendland_c2\"")
+                .replace("h_over_dx = 1.2", "h_over_dx = 1.4")
+                .replace("walls = \"free_slip\"", "walls = \"no_slip\"")
+                .replace(
+                    "[effects.gravity]",
+                    "[effects.laminar_viscosity]\nnu = 1e-6\n\n[effects.gravity]",
+                )
+        },
+        "options",
+    );
+    assert!(case.effect_names().contains(&"laminar_viscosity"));
+    let out = common::run_case(&case, 0.3);
+    common::assert_conserved(&out);
+    let max_speed = out
+        .sim
+        .fluid
+        .vel
+        .iter()
+        .map(|v| v.length())
+        .fold(0.0, f64::max);
+    // 1% of sqrt(g H), as for the shipped still-water case.
+    assert!(
+        max_speed < 0.01 * (9.81f64 * 0.12).sqrt(),
+        "max speed {max_speed}"
+    );
+}

@@ -235,6 +235,17 @@ fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
             ),
         ));
     }
+    // Wendland kernels need more neighbours than the cubic spline (Dehnen & Aly 2012, §4):
+    // at h/dx = 1.2 still water drifts at 4 cm/s here, at 1.4 it stays at rest.
+    if r.kernel == schema::KernelChoice::WendlandC2 && r.h_over_dx < 1.4 {
+        return Err(invalid(
+            "resolution.h_over_dx",
+            format!(
+                "the Wendland C2 kernel needs at least 1.4, got {}",
+                r.h_over_dx
+            ),
+        ));
+    }
     let t = &s.tank;
     positive("tank.width", t.width)?;
     positive("tank.height", t.height)?;
