@@ -5,6 +5,7 @@
 //! (linear sloshing, experimental datasets) that results are compared with.
 
 pub mod case;
+pub mod health;
 pub mod output;
 pub mod probes;
 pub mod run;

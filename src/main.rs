@@ -160,10 +160,7 @@ fn run(
         })
     });
     bar.finish_and_clear();
-    let output = match result {
-        Ok(o) => o,
-        Err(e) => return fail(1, &format!("{}: {e}", case.path.display())),
-    };
+    let output = result;
     if let Err(e) = sphlab::output::write_results(&out, &output.series, &output.summary) {
         return fail(
             1,
@@ -186,6 +183,15 @@ fn run(
         out.display(),
         out.display()
     );
+    if let Some(failure) = &s.failure {
+        return fail(
+            1,
+            &format!(
+                "{}: the run stopped {failure}; the results up to the last healthy sample are kept",
+                case.path.display()
+            ),
+        );
+    }
     if s.interrupted {
         // The shell's convention for a command ended by SIGINT.
         ExitCode::from(130)

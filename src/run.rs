@@ -2,6 +2,7 @@
 //! interval and summarise what happened.
 
 use crate::case::Case;
+use crate::health::Health;
 use crate::probes::ProbeSet;
 use crate::sph::Simulation;
 use serde::Serialize;
@@ -47,6 +48,8 @@ pub struct RunSummary {
     pub dt_min: f64,
     pub dt_max: f64,
     pub max_density_error: f64,
+    /// Where and when `max_density_error` was reached.
+    pub worst_density: WorstDensity,
     pub mass_start: f64,
     pub mass_end: f64,
     /// Fluid particles outside the tank or inside an obstacle at the end.
@@ -54,24 +57,23 @@ pub struct RunSummary {
     pub particle_steps_per_second: f64,
     /// The run was stopped before `until` (Ctrl-C); the files hold what was done.
     pub interrupted: bool,
+    /// Why a health check stopped the run, if one did; the files hold the healthy part.
+    pub failure: Option<String>,
     pub effects: Vec<String>,
     pub threads: usize,
     pub version: String,
 }
 
-#[derive(Clone, Debug, PartialEq)]
-pub struct SolverError {
+/// The particle that reached `max_density_error`: signed ρ/ρ0 − 1 (tension < 0), its id, where
+/// and when.
+#[derive(Clone, Debug, Serialize)]
+pub struct WorstDensity {
+    pub deviation: f64,
+    pub particle: u32,
+    pub x: f64,
+    pub y: f64,
     pub t: f64,
-    pub message: String,
 }
-
-impl std::fmt::Display for SolverError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "at t = {:.6} s: {}", self.t, self.message)
-    }
-}
-
-impl std::error::Error for SolverError {}
 
 pub struct RunOutput {
     pub series: ProbeSeries,
@@ -80,12 +82,13 @@ pub struct RunOutput {
 }
 
 /// Runs `case` to `until` seconds. `progress` is called after every step; returning
-/// `ControlFlow::Break` stops the run there, keeping what was done.
+/// `ControlFlow::Break` stops the run there, keeping what was done. A failed health check also
+/// stops it, with `summary.failure` saying why; the series then ends at the last healthy sample.
 pub fn run(
     case: &Case,
     until: f64,
     mut progress: impl FnMut(&Simulation) -> ControlFlow<()>,
-) -> Result<RunOutput, SolverError> {
+) -> RunOutput {
     let started = Instant::now();
     let mut sim = case.build();
     let probes = ProbeSet::from_case(case);
@@ -101,12 +104,17 @@ pub fn run(
         series.values.push(probes.sample(sim));
     };
     record(&sim);
+    let health = Health::new(case, &sim);
+    let mut failure = None;
     let mut k = 1u64;
     let interrupted = loop {
         // Output times are k · interval, computed from k so that rounding does not accumulate.
         let target = round_time(k as f64 * interval).min(until);
         let stopped = sim.advance_to(target, &mut progress).is_break();
-        check_finite(&sim)?;
+        if let Err(message) = health.check(&sim) {
+            failure = Some(format!("at t = {:.6} s: {message}", sim.t));
+            break false;
+        }
         if stopped {
             break true;
         }
@@ -138,36 +146,30 @@ pub fn run(
         dt_min: sim.stats.dt_min,
         dt_max: sim.stats.dt_max,
         max_density_error: sim.stats.max_density_error,
+        worst_density: {
+            let w = sim.stats.worst_density;
+            WorstDensity {
+                deviation: w.deviation,
+                particle: w.id,
+                x: w.pos.x,
+                y: w.pos.y,
+                t: w.t,
+            }
+        },
         mass_start,
         mass_end: sim.fluid.mass * sim.fluid.len() as f64,
         particles_outside,
         particle_steps_per_second: sim.fluid.len() as f64 * sim.steps as f64 / wall_seconds,
         interrupted,
+        failure,
         effects: case.effect_names().iter().map(|s| s.to_string()).collect(),
         threads: rayon::current_num_threads(),
         version: env!("CARGO_PKG_VERSION").to_string(),
     };
-    Ok(RunOutput {
+    RunOutput {
         series,
         summary,
         sim,
-    })
-}
-
-fn check_finite(sim: &Simulation) -> Result<(), SolverError> {
-    let f = &sim.fluid;
-    let bad = (0..f.len())
-        .find(|&i| !(f.pos[i].is_finite() && f.vel[i].is_finite() && f.rho[i].is_finite()));
-    match bad {
-        Some(i) => Err(SolverError {
-            t: sim.t,
-            message: format!(
-                "particle {} has a non-finite state (position {}, velocity {}, density {}); \
-                 try a smaller time.cfl, a finer dx or more density diffusion",
-                f.id[i], f.pos[i], f.vel[i], f.rho[i]
-            ),
-        }),
-        None => Ok(()),
     }
 }
 

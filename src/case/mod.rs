@@ -412,6 +412,18 @@ fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
             ));
         }
     }
+    if !(s.health.density_band > 0.0 && s.health.density_band < 1.0) {
+        return Err(invalid(
+            "health.density_band",
+            format!("must lie in (0, 1), got {}", s.health.density_band),
+        ));
+    }
+    if !(s.health.min_dt_fraction > 0.0 && s.health.min_dt_fraction < 1.0) {
+        return Err(invalid(
+            "health.min_dt_fraction",
+            format!("must lie in (0, 1), got {}", s.health.min_dt_fraction),
+        ));
+    }
     for (k, r) in s.references.iter().enumerate() {
         if !s.probes.iter().any(|p| p.name == r.probe) {
             return Err(invalid(

@@ -29,6 +29,27 @@ pub struct CaseFile {
     /// Experimental datasets a probe is compared with.
     #[serde(default, rename = "reference")]
     pub references: Vec<ReferenceSpec>,
+    #[serde(default)]
+    pub health: HealthSpec,
+}
+
+/// Limits of the run-time health checks; a run that leaves them stops with a message.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HealthSpec {
+    /// Largest |ρ/ρ0 − 1| tolerated.
+    pub density_band: f64,
+    /// The run stops if dt falls below this fraction of its value at t = 0.
+    pub min_dt_fraction: f64,
+}
+
+impl Default for HealthSpec {
+    fn default() -> Self {
+        Self {
+            density_band: 0.1,
+            min_dt_fraction: 0.01,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -17,16 +17,26 @@ pub struct Domain {
 }
 
 impl Domain {
+    /// How deep `p` lies inside a solid or outside the tank [m]; 0 where water may be.
+    pub fn penetration(&self, p: DVec2) -> f64 {
+        let mut depth = (-p.x).max(p.x - self.width).max(-p.y);
+        if self.roof {
+            depth = depth.max(p.y - self.height);
+        }
+        for o in &self.obstacles {
+            let inside = (p.x - o.x[0])
+                .min(o.x[1] - p.x)
+                .min(p.y - o.y[0])
+                .min(o.y[1] - p.y);
+            depth = depth.max(inside);
+        }
+        depth.max(0.0)
+    }
+
     /// Whether `p` lies in the water's space: inside the tank walls (above the side walls too if
     /// the tank is open) and outside every obstacle.
     pub fn contains(&self, p: DVec2) -> bool {
-        let in_tank =
-            p.x >= 0.0 && p.x <= self.width && p.y >= 0.0 && (!self.roof || p.y <= self.height);
-        in_tank
-            && !self
-                .obstacles
-                .iter()
-                .any(|o| p.x > o.x[0] && p.x < o.x[1] && p.y > o.y[0] && p.y < o.y[1])
+        self.penetration(p) == 0.0
     }
 }
 

@@ -39,6 +39,18 @@ pub struct RunStats {
     pub dt_max: f64,
     /// max |ρ/ρ0 − 1| over all fluid particles and all steps.
     pub max_density_error: f64,
+    /// Where and when that maximum was reached.
+    pub worst_density: DensityExtreme,
+}
+
+/// The particle with the largest |ρ/ρ0 − 1| seen so far, for a health report that says where.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct DensityExtreme {
+    /// ρ/ρ0 − 1, signed: compression or tension.
+    pub deviation: f64,
+    pub id: u32,
+    pub pos: DVec2,
+    pub t: f64,
 }
 
 /// A fluid and its walls advancing in time.
@@ -90,6 +102,7 @@ impl Simulation {
                 dt_min: f64::INFINITY,
                 dt_max: 0.0,
                 max_density_error: 0.0,
+                worst_density: DensityExtreme::default(),
             },
             max_speed: 0.0,
             config,
@@ -236,12 +249,23 @@ impl Simulation {
             .par_iter()
             .map(|a| a.length_squared())
             .reduce(|| 0.0, f64::max);
-        let max_err = self
+        // Largest |ρ/ρ0 − 1|, ties to the lower index so that the answer is thread-independent.
+        let (max_err, worst) = self
             .fluid
             .rho
             .par_iter()
-            .map(|&r| (r / rho0 - 1.0).abs())
-            .reduce(|| 0.0, f64::max);
+            .enumerate()
+            .map(|(i, &r)| ((r / rho0 - 1.0).abs(), i))
+            .reduce(
+                || (0.0, 0),
+                |a, b| {
+                    if b.0 > a.0 || (b.0 == a.0 && b.1 < a.1) {
+                        b
+                    } else {
+                        a
+                    }
+                },
+            );
         let e = &self.config.effects;
         self.max_speed = max_v2.sqrt();
         let acoustic = self.config.cfl * e.h / (e.c0 + self.max_speed);
@@ -253,6 +277,14 @@ impl Simulation {
         self.dt = acoustic.min(force).min(viscous);
         self.stats.dt_min = self.stats.dt_min.min(self.dt);
         self.stats.dt_max = self.stats.dt_max.max(self.dt);
-        self.stats.max_density_error = self.stats.max_density_error.max(max_err);
+        if max_err > self.stats.max_density_error {
+            self.stats.max_density_error = max_err;
+            self.stats.worst_density = DensityExtreme {
+                deviation: self.fluid.rho[worst] / rho0 - 1.0,
+                id: self.fluid.id[worst],
+                pos: self.fluid.pos[worst],
+                t: self.t,
+            };
+        }
     }
 }

@@ -9,6 +9,6 @@ pub mod particles;
 pub mod scheme;
 pub mod walls;
 
-pub use integrator::{RunStats, Simulation, SolverConfig};
+pub use integrator::{DensityExtreme, RunStats, Simulation, SolverConfig};
 pub use particles::{Fluid, Walls};
 pub use scheme::{KernelKind, PairEffects};

@@ -302,16 +302,23 @@ where
                     drho += m * pair.v_ij.dot(grad) + self.diffusion.drho(&pair, body);
                 }
             });
+        let mut drho_wall = 0.0;
         nb.grid
             .for_each_neighbour_range(&nb.wall_cells, xi, |range| {
                 for w in range {
                     let r = xi - walls.pos[w];
                     let r2 = r.length_squared();
                     if r2 < self.support2 {
-                        drho += walls.mass[w] * vi.dot(r * self.kernel.grad_factor(r2.sqrt()));
+                        drho_wall += walls.mass[w] * vi.dot(r * self.kernel.grad_factor(r2.sqrt()));
                     }
                 }
             });
-        drho
+        // Water leaving a wall lets air in; it does not stretch. So moving away from a wall may
+        // relax a compression but not expand the fluid below ρ0, the density-side twin of the
+        // wall that pushes but never pulls (else a bouncing droplet ends in -30% "tension").
+        if rho_i < self.eos.rho0 {
+            drho_wall = drho_wall.max(0.0);
+        }
+        drho + drho_wall
     }
 }

@@ -16,7 +16,14 @@ pub fn load(name: &str) -> Case {
 }
 
 pub fn run_case(case: &Case, until: f64) -> RunOutput {
-    run(case, until, |_| std::ops::ControlFlow::Continue(())).expect("run stays finite")
+    let out = run(case, until, |_| std::ops::ControlFlow::Continue(()));
+    assert_eq!(
+        out.summary.failure,
+        None,
+        "{}: a health check failed",
+        case.name()
+    );
+    out
 }
 
 /// Checks shared by every validation run: no particle lost or outside the walls, mass exact.

@@ -1,0 +1,47 @@
+//! A run that leaves its health limits stops with a message saying what, where and what to try,
+//! keeps the healthy part of its results on disk and exits non-zero.
+
+use std::process::Command;
+
+#[test]
+fn leaving_the_density_band_stops_the_run_and_keeps_results() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let text = std::fs::read_to_string(format!("{root}/cases/dam_break.toml")).unwrap();
+    // Static water is already compressed by ~0.5% at the bottom: a 0.6% band fails when the
+    // collapsing column first squeezes the corner, a few output intervals in.
+    assert!(
+        text.contains("density_band = 0.3"),
+        "the case's band moved: update this test"
+    );
+    let text = text
+        .replace("file = \"data/", &format!("file = \"{root}/cases/data/"))
+        .replace("density_band = 0.3", "density_band = 0.006");
+    let dir = std::env::temp_dir().join(format!("sphlab_health_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let case = dir.join("tight.toml");
+    std::fs::write(&case, text).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_sphlab"))
+        .args([
+            "run",
+            case.to_str().unwrap(),
+            "--dx",
+            "0.0073",
+            "--until",
+            "0.3",
+        ])
+        .args(["--out", dir.join("out").to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("health.density_band") && stderr.contains("particle"),
+        "{stderr}"
+    );
+    let csv = std::fs::read_to_string(dir.join("out/probes.csv")).unwrap();
+    let rows = csv.lines().count();
+    assert!(rows > 2 && rows < 61, "{rows} rows: the healthy part only");
+    let json = std::fs::read_to_string(dir.join("out/run.json")).unwrap();
+    assert!(json.contains("\"failure\": \"at t ="), "{json}");
+    std::fs::remove_dir_all(dir).ok();
+}
