@@ -7,6 +7,7 @@
 pub mod case;
 pub mod output;
 pub mod probes;
+pub mod render;
 pub mod run;
 pub mod snapshot;
 pub mod sph;

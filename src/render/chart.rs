@@ -1,0 +1,456 @@
+//! Line-and-marker charts of time series: simulated series as lines, experimental points as
+//! markers, axes with ticks and labels, and a legend in the corner with the least data.
+
+use super::font::{Anchor, TextStyle, draw_text, draw_text_vertical, text_width};
+use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Rect, Stroke, StrokeDash, Transform};
+
+/// Okabe & Ito's colour-blind-safe palette (black omitted: it is the axes' colour).
+pub const PALETTE: [[u8; 3]; 7] = [
+    [0, 114, 178],
+    [213, 94, 0],
+    [0, 158, 115],
+    [204, 121, 167],
+    [230, 159, 0],
+    [86, 180, 233],
+    [120, 120, 120],
+];
+
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mark {
+    Line,
+    DashedLine,
+    Circle,
+    Square,
+    Triangle,
+    Diamond,
+}
+
+impl Mark {
+    /// Marker shapes in the order datasets get them.
+    pub const MARKERS: [Mark; 4] = [Mark::Circle, Mark::Square, Mark::Triangle, Mark::Diamond];
+
+    fn is_line(self) -> bool {
+        matches!(self, Mark::Line | Mark::DashedLine)
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Series {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+    pub mark: Mark,
+    pub color: [u8; 3],
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct Chart {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub series: Vec<Series>,
+}
+
+const INK: [u8; 3] = [0, 0, 0];
+const GRID: [u8; 3] = [225, 225, 225];
+const LEFT: f32 = 86.0;
+const RIGHT: f32 = 24.0;
+const TOP: f32 = 44.0;
+const BOTTOM: f32 = 64.0;
+
+/// Ticks at 1, 2 or 5 × 10^k inside [lo, hi], about `target` of them, and their step.
+pub fn nice_ticks(lo: f64, hi: f64, target: usize) -> (Vec<f64>, f64) {
+    if !(hi > lo && lo.is_finite() && hi.is_finite()) {
+        return (vec![lo], 1.0);
+    }
+    let raw = (hi - lo) / target.max(1) as f64;
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|&s| s >= raw)
+        .unwrap_or(10.0 * mag);
+    let first = (lo / step - 1e-9).ceil() as i64;
+    let last = (hi / step + 1e-9).floor() as i64;
+    let ticks = (first..=last).map(|k| k as f64 * step).collect();
+    (ticks, step)
+}
+
+/// A tick label with as many decimals as the step needs.
+pub fn format_tick(v: f64, step: f64) -> String {
+    let decimals = (-(step.log10() + 1e-9).floor()).max(0.0) as usize;
+    let s = format!("{v:.decimals$}");
+    // Avoid "-0.0".
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        s.trim_start_matches('-').to_string()
+    } else {
+        s
+    }
+}
+
+/// Data bounds over all series, padded by 4 % (and never empty).
+fn bounds(chart: &Chart) -> (f64, f64, f64, f64) {
+    let pts = chart.series.iter().flat_map(|s| &s.points);
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &(x, y) in pts.filter(|p| p.0.is_finite() && p.1.is_finite()) {
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+    }
+    if x0 > x1 {
+        return (0.0, 1.0, 0.0, 1.0);
+    }
+    let pad = |a: f64, b: f64| {
+        let d = if b > a {
+            0.04 * (b - a)
+        } else {
+            0.5 * a.abs().max(1.0)
+        };
+        (a - d, b + d)
+    };
+    let (x0, x1) = pad(x0, x1);
+    let (y0, y1) = pad(y0, y1);
+    (x0, x1, y0, y1)
+}
+
+/// Maps data to pixels inside the plot area.
+struct Axes {
+    l: f32,
+    t: f32,
+    r: f32,
+    b: f32,
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+}
+
+impl Axes {
+    fn px(&self, x: f64, y: f64) -> (f32, f32) {
+        (
+            self.l + ((x - self.x0) / (self.x1 - self.x0)) as f32 * (self.r - self.l),
+            self.b - ((y - self.y0) / (self.y1 - self.y0)) as f32 * (self.b - self.t),
+        )
+    }
+}
+
+fn paint(c: [u8; 3]) -> Paint<'static> {
+    let mut p = Paint::default();
+    p.set_color_rgba8(c[0], c[1], c[2], 255);
+    p
+}
+
+fn hline(pixmap: &mut Pixmap, x0: f32, x1: f32, y: f32, c: [u8; 3]) {
+    if let Some(r) = Rect::from_ltrb(x0, y.round() - 0.5, x1, y.round() + 0.5) {
+        pixmap.fill_rect(r, &paint(c), Transform::identity(), None);
+    }
+}
+
+fn vline(pixmap: &mut Pixmap, x: f32, y0: f32, y1: f32, c: [u8; 3]) {
+    if let Some(r) = Rect::from_ltrb(x.round() - 0.5, y0, x.round() + 0.5, y1) {
+        pixmap.fill_rect(r, &paint(c), Transform::identity(), None);
+    }
+}
+
+/// Draws the chart into a new `width` × `height` image.
+pub fn draw(chart: &Chart, width: u32, height: u32) -> Pixmap {
+    let mut pixmap = Pixmap::new(width, height).expect("non-zero chart size");
+    pixmap.fill(Color::WHITE);
+    let (x0, x1, y0, y1) = bounds(chart);
+    let ax = Axes {
+        l: LEFT,
+        t: TOP,
+        r: width as f32 - RIGHT,
+        b: height as f32 - BOTTOM,
+        x0,
+        x1,
+        y0,
+        y1,
+    };
+    let (xt, xs) = nice_ticks(x0, x1, 8);
+    let (yt, ys) = nice_ticks(y0, y1, 6);
+    for &x in &xt {
+        let (px, _) = ax.px(x, y0);
+        vline(&mut pixmap, px, ax.t, ax.b, GRID);
+        vline(&mut pixmap, px, ax.b, ax.b + 5.0, INK);
+        let label = format_tick(x, xs);
+        draw_text(
+            &mut pixmap,
+            &label,
+            px,
+            ax.b + 8.0,
+            Anchor::TopCenter,
+            TextStyle::Small,
+            INK,
+        );
+    }
+    for &y in &yt {
+        let (_, py) = ax.px(x0, y);
+        hline(&mut pixmap, ax.l, ax.r, py, GRID);
+        hline(&mut pixmap, ax.l - 5.0, ax.l, py, INK);
+        let label = format_tick(y, ys);
+        draw_text(
+            &mut pixmap,
+            &label,
+            ax.l - 8.0,
+            py,
+            Anchor::MiddleRight,
+            TextStyle::Small,
+            INK,
+        );
+    }
+    // Frame of the plot area.
+    hline(&mut pixmap, ax.l, ax.r, ax.b, INK);
+    hline(&mut pixmap, ax.l, ax.r, ax.t, INK);
+    vline(&mut pixmap, ax.l, ax.t, ax.b, INK);
+    vline(&mut pixmap, ax.r, ax.t, ax.b, INK);
+    let cx = 0.5 * (ax.l + ax.r);
+    draw_text(
+        &mut pixmap,
+        &chart.title,
+        cx,
+        10.0,
+        Anchor::TopCenter,
+        TextStyle::Title,
+        INK,
+    );
+    let xl_y = ax.b + 32.0;
+    draw_text(
+        &mut pixmap,
+        &chart.x_label,
+        cx,
+        xl_y,
+        Anchor::TopCenter,
+        TextStyle::Normal,
+        INK,
+    );
+    let yl_x = 16.0;
+    draw_text_vertical(
+        &mut pixmap,
+        &chart.y_label,
+        yl_x,
+        0.5 * (ax.t + ax.b),
+        TextStyle::Normal,
+        INK,
+    );
+    // Lines first, markers over them.
+    for s in chart.series.iter().filter(|s| s.mark.is_line()) {
+        draw_line(&mut pixmap, &ax, s);
+    }
+    for s in chart.series.iter().filter(|s| !s.mark.is_line()) {
+        for &(x, y) in &s.points {
+            let (px, py) = ax.px(x, y);
+            marker(&mut pixmap, s.mark, px, py, s.color);
+        }
+    }
+    legend(&mut pixmap, &ax, chart);
+    pixmap
+}
+
+fn draw_line(pixmap: &mut Pixmap, ax: &Axes, s: &Series) {
+    let mut pb = PathBuilder::new();
+    for (k, &(x, y)) in s.points.iter().filter(|p| p.1.is_finite()).enumerate() {
+        let (px, py) = ax.px(x, y);
+        if k == 0 {
+            pb.move_to(px, py);
+        } else {
+            pb.line_to(px, py);
+        }
+    }
+    let Some(path) = pb.finish() else { return };
+    let stroke = Stroke {
+        width: 2.0,
+        dash: (s.mark == Mark::DashedLine)
+            .then(|| StrokeDash::new(vec![9.0, 6.0], 0.0))
+            .flatten(),
+        ..Stroke::default()
+    };
+    pixmap.stroke_path(&path, &paint(s.color), &stroke, Transform::identity(), None);
+}
+
+fn marker(pixmap: &mut Pixmap, mark: Mark, x: f32, y: f32, c: [u8; 3]) {
+    let r = 4.5;
+    let mut pb = PathBuilder::new();
+    match mark {
+        Mark::Circle => pb.push_circle(x, y, r),
+        Mark::Square => {
+            let r = r * 0.85;
+            pb.push_rect(Rect::from_ltrb(x - r, y - r, x + r, y + r).expect("square"));
+        }
+        Mark::Triangle => {
+            pb.move_to(x, y - 1.2 * r);
+            pb.line_to(x + 1.05 * r, y + 0.8 * r);
+            pb.line_to(x - 1.05 * r, y + 0.8 * r);
+            pb.close();
+        }
+        Mark::Diamond => {
+            pb.move_to(x, y - 1.25 * r);
+            pb.line_to(x + r, y);
+            pb.line_to(x, y + 1.25 * r);
+            pb.line_to(x - r, y);
+            pb.close();
+        }
+        Mark::Line | Mark::DashedLine => {
+            pb.move_to(x - 12.0, y);
+            pb.line_to(x + 12.0, y);
+        }
+    }
+    let Some(path) = pb.finish() else { return };
+    if mark.is_line() {
+        let stroke = Stroke {
+            width: 2.0,
+            dash: (mark == Mark::DashedLine)
+                .then(|| StrokeDash::new(vec![6.0, 4.0], 0.0))
+                .flatten(),
+            ..Stroke::default()
+        };
+        pixmap.stroke_path(&path, &paint(c), &stroke, Transform::identity(), None);
+    } else {
+        pixmap.fill_path(
+            &path,
+            &paint(c),
+            FillRule::Winding,
+            Transform::identity(),
+            None,
+        );
+        let edge = Stroke {
+            width: 1.0,
+            ..Stroke::default()
+        };
+        pixmap.stroke_path(
+            &path,
+            &paint([40, 40, 40]),
+            &edge,
+            Transform::identity(),
+            None,
+        );
+    }
+}
+
+/// The legend box in the inside corner of the plot that covers the fewest data points.
+fn legend(pixmap: &mut Pixmap, ax: &Axes, chart: &Chart) {
+    if chart.series.is_empty() {
+        return;
+    }
+    let row = 22.0;
+    let w = chart
+        .series
+        .iter()
+        .map(|s| text_width(&s.label, TextStyle::Small))
+        .max()
+        .unwrap_or(0) as f32
+        + 48.0;
+    let h = row * chart.series.len() as f32 + 10.0;
+    let pad = 8.0;
+    let corners = [
+        (ax.r - pad - w, ax.t + pad),
+        (ax.l + pad, ax.t + pad),
+        (ax.r - pad - w, ax.b - pad - h),
+        (ax.l + pad, ax.b - pad - h),
+    ];
+    // Points of lines sampled densely, so that a line crossing the box counts.
+    let mut pts: Vec<(f32, f32)> = Vec::new();
+    for s in &chart.series {
+        for win in s.points.windows(2) {
+            let (a, b) = (ax.px(win[0].0, win[0].1), ax.px(win[1].0, win[1].1));
+            let n = if s.mark.is_line() { 8 } else { 1 };
+            for i in 0..n {
+                let f = i as f32 / n as f32;
+                pts.push((a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1)));
+            }
+        }
+        if let Some(&(x, y)) = s.points.last() {
+            pts.push(ax.px(x, y));
+        }
+    }
+    let covered = |&(l, t): &(f32, f32)| {
+        pts.iter()
+            .filter(|p| {
+                p.0 >= l - 4.0 && p.0 <= l + w + 4.0 && p.1 >= t - 4.0 && p.1 <= t + h + 4.0
+            })
+            .count()
+    };
+    let &(l, t) = corners
+        .iter()
+        .min_by_key(|c| covered(c))
+        .expect("four corners");
+    let bg = Rect::from_xywh(l, t, w, h).expect("legend box");
+    let mut white = paint([255, 255, 255]);
+    white.set_color(Color::from_rgba8(255, 255, 255, 235));
+    pixmap.fill_rect(bg, &white, Transform::identity(), None);
+    let edge = Stroke {
+        width: 1.0,
+        ..Stroke::default()
+    };
+    pixmap.stroke_path(
+        &PathBuilder::from_rect(bg),
+        &paint([150, 150, 150]),
+        &edge,
+        Transform::identity(),
+        None,
+    );
+    for (k, s) in chart.series.iter().enumerate() {
+        let y = t + 5.0 + row * (k as f32 + 0.5);
+        marker(pixmap, s.mark, l + 20.0, y, s.color);
+        draw_text(
+            pixmap,
+            &s.label,
+            l + 40.0,
+            y,
+            Anchor::MiddleLeft,
+            TextStyle::Small,
+            INK,
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_are_round_and_inside() {
+        let (t, s) = nice_ticks(0.0, 1.0, 5);
+        assert_eq!(s, 0.2);
+        assert_eq!(t.len(), 6);
+        let (t, s) = nice_ticks(-0.013, 0.027, 6);
+        assert!((s - 0.005).abs() < 1e-15, "{s}");
+        assert!(t.iter().all(|&v| (-0.013..=0.027).contains(&v)));
+        assert_eq!(format_tick(0.30000000000000004, 0.1), "0.3");
+        assert_eq!(format_tick(-0.0, 0.5), "0.0");
+        assert_eq!(format_tick(1500.0, 500.0), "1500");
+    }
+
+    #[test]
+    fn lines_markers_and_legend_leave_pixels() {
+        let chart = Chart {
+            title: "test".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            series: vec![
+                Series {
+                    label: "line".into(),
+                    points: vec![(0.0, 0.0), (1.0, 1.0)],
+                    mark: Mark::Line,
+                    color: PALETTE[0],
+                },
+                Series {
+                    label: "points".into(),
+                    points: vec![(0.5, 0.2)],
+                    mark: Mark::Square,
+                    color: PALETTE[1],
+                },
+            ],
+        };
+        let p = draw(&chart, 400, 300);
+        let count = |c: [u8; 3]| {
+            p.pixels()
+                .iter()
+                .filter(|px| [px.red(), px.green(), px.blue()] == c)
+                .count()
+        };
+        assert!(count(PALETTE[0]) > 100);
+        assert!(count(PALETTE[1]) > 20);
+    }
+}
