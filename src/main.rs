@@ -3,8 +3,14 @@
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use sphlab::case::Case;
+use sphlab::output::write_atomic;
+use sphlab::render::frame::{self, FrameStyle, MAX_WIDTH, MIN_WIDTH};
+use sphlab::render::{self, ColorRange, Field, chart, figures, vtk};
+use sphlab::snapshot::{Scene, Snapshot};
+use sphlab::sph::Simulation;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Arc;
 use std::time::Instant;
 
 #[derive(Parser)]
@@ -30,15 +36,80 @@ enum Command {
         /// Case file, or the name of a case in ./cases (e.g. dam_break).
         case: String,
         /// Particle spacing in metres (overrides the case's resolution.dx).
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         dx: Option<f64>,
         /// Simulated end time in seconds (overrides the case's time.end).
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         until: Option<f64>,
         /// Output folder [default: out/<case name>].
         #[arg(long)]
         out: Option<PathBuf>,
         /// Worker threads [default: all cores]. Results are identical for any count.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Also write a PNG frame every SECONDS of simulated time into OUT/frames/ (colour
+        /// range fixed in advance from the case's max_speed, depth and c0).
+        #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+        frames_every: Option<f64>,
+        /// Also write the fluid particles every SECONDS as VTK files OUT/vtk/*.vtp, indexed by
+        /// OUT/particles.pvd (open that in ParaView).
+        #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+        vtk_every: Option<f64>,
+        /// Field that colours the frames of --frames-every: speed, pressure or density.
+        #[arg(long, value_name = "FIELD", default_value = "speed")]
+        color: String,
+        /// Width of the frames of --frames-every in pixels.
+        #[arg(
+            long,
+            value_name = "PX",
+            default_value = "800",
+            allow_hyphen_values = true
+        )]
+        width: String,
+    },
+    /// Run a case and draw it: one PNG frame per requested time, the frames stacked in
+    /// sequence.png (like the seed paper's Fig. 9), and the probe charts against experiments
+    /// or theory (front.png and heights.png for dam breaks, elevations.png for sloshing).
+    #[command(long_about = "Run a case and draw it.\n\n\
+                      Writes into OUT: frame_t0.200.png, ... (one per --times entry: particles \
+                      as discs of diameter dx coloured by --color, walls in grey, a colour bar), \
+                      sequence.png (those frames stacked, one shared colour range), the charts \
+                      the case's probes allow (front.png and heights.png in the dam break's \
+                      nondimensional form, z/L and h/(2L) against T = t·sqrt(2g/L); \
+                      elevations.png with linear theory for sloshing), probes.csv and run.json.\n\n\
+                      Example: sphlab render dam_break --dx 0.0073 --times 0.2,0.4,0.6,0.8")]
+    Render {
+        /// Case file, or the name of a case in ./cases (e.g. dam_break).
+        case: String,
+        /// Particle spacing in metres (overrides the case's resolution.dx).
+        #[arg(long, allow_hyphen_values = true)]
+        dx: Option<f64>,
+        /// Comma-separated times in seconds to draw frames at.
+        #[arg(
+            long,
+            value_name = "T1,T2,...",
+            default_value = "0.2,0.4,0.6,0.8",
+            allow_hyphen_values = true
+        )]
+        times: String,
+        /// Field that colours the particles: speed, pressure or density.
+        #[arg(long, value_name = "FIELD", default_value = "speed")]
+        color: String,
+        /// Width of each frame in pixels.
+        #[arg(
+            long,
+            value_name = "PX",
+            default_value = "800",
+            allow_hyphen_values = true
+        )]
+        width: String,
+        /// Run on to this time so that the charts cover more [default: the last of --times].
+        #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+        until: Option<f64>,
+        /// Output folder [default: renders/<case name>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads [default: all cores].
         #[arg(long)]
         threads: Option<usize>,
     },
@@ -62,7 +133,36 @@ fn main() -> ExitCode {
             until,
             out,
             threads,
-        } => run(&case, dx, until, out, threads),
+            frames_every,
+            vtk_every,
+            color,
+            width,
+        } => {
+            let extras = match Extras::parse(frames_every, vtk_every, &color, &width) {
+                Ok(e) => e,
+                Err(e) => return fail(BAD_INPUT, &e),
+            };
+            run(&case, dx, until, out, threads, extras)
+        }
+        Command::Render {
+            case,
+            dx,
+            times,
+            color,
+            width,
+            until,
+            out,
+            threads,
+        } => render(RenderArgs {
+            case,
+            dx,
+            times,
+            color,
+            width,
+            until,
+            out,
+            threads,
+        }),
         Command::Cases { dir } => list_cases(&dir),
     }
 }
@@ -87,12 +187,216 @@ fn load_case(arg: &str, dx: Option<f64>) -> Result<Case, String> {
     }
 }
 
+/// Output written during a run besides the probes: frames and particle files.
+struct Extras {
+    frames_every: Option<f64>,
+    vtk_every: Option<f64>,
+    field: Field,
+    width: u32,
+}
+
+impl Extras {
+    fn parse(
+        frames_every: Option<f64>,
+        vtk_every: Option<f64>,
+        color: &str,
+        width: &str,
+    ) -> Result<Self, String> {
+        for (flag, v) in [("--frames-every", frames_every), ("--vtk-every", vtk_every)] {
+            if let Some(v) = v
+                && !(v.is_finite() && v > 0.0)
+            {
+                return Err(format!(
+                    "{flag} must be a positive number of seconds, got {v}"
+                ));
+            }
+        }
+        Ok(Self {
+            frames_every,
+            vtk_every,
+            field: color.parse()?,
+            width: parse_width(width)?,
+        })
+    }
+
+    /// The times k · every up to `until`, with a cap on their number.
+    fn times(every: Option<f64>, until: f64, flag: &str) -> Result<Vec<f64>, String> {
+        let Some(every) = every else {
+            return Ok(Vec::new());
+        };
+        let n = (until / every + 1e-9).floor() as u64;
+        if n > MAX_OUTPUTS as u64 {
+            return Err(format!(
+                "{flag} {every} would write {n} files up to t = {until} s (limit {MAX_OUTPUTS}); \
+                 choose a longer interval"
+            ));
+        }
+        Ok((0..=n)
+            .map(|k| ((k as f64 * every) * 1e9).round() / 1e9)
+            .collect())
+    }
+}
+
+/// Most frames or particle files one run may write.
+const MAX_OUTPUTS: usize = 10_000;
+
+fn parse_width(arg: &str) -> Result<u32, String> {
+    match arg.trim().parse::<i64>() {
+        Ok(w) if (MIN_WIDTH as i64..=MAX_WIDTH as i64).contains(&w) => Ok(w as u32),
+        Ok(w) => Err(format!(
+            "--width must lie between {MIN_WIDTH} and {MAX_WIDTH} pixels, got {w}"
+        )),
+        Err(_) => Err(format!(
+            "--width must be a whole number of pixels, got {arg:?}"
+        )),
+    }
+}
+
+/// Parses `--times` ("0.2,0.4"): non-empty, each finite and in [0, max].
+fn parse_times(arg: &str, max: f64) -> Result<Vec<f64>, String> {
+    let mut times = Vec::new();
+    for item in arg.split(',') {
+        let t: f64 = item.trim().parse().map_err(|_| {
+            format!(
+                "--times takes comma-separated seconds like 0.2,0.4, and {item:?} is not a number"
+            )
+        })?;
+        if !(t.is_finite() && t >= 0.0) {
+            return Err(format!("--times: {t} is not a time ≥ 0 s"));
+        }
+        if t > max {
+            return Err(format!(
+                "--times: {t} s is beyond {max} s, ten times the case's time.end; \
+                 choose earlier times"
+            ));
+        }
+        times.push(t);
+    }
+    times.sort_by(f64::total_cmp);
+    times.dedup();
+    Ok(times)
+}
+
+fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, (u8, String)> {
+    if threads == Some(0) {
+        return Err((BAD_INPUT, "--threads must be at least 1".into()));
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| (1, format!("cannot start worker threads: {e}")))
+}
+
+/// A progress bar and the per-step callback that advances it.
+fn progress_bar(until: f64) -> (ProgressBar, impl FnMut(&Simulation)) {
+    let bar = ProgressBar::new(1000);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40.cyan/blue} {msg} [{elapsed_precise}, ETA {eta}]")
+            .expect("valid template"),
+    );
+    let started = Instant::now();
+    let mut last_draw = Instant::now();
+    let handle = bar.clone();
+    let tick = move |sim: &Simulation| {
+        if last_draw.elapsed().as_millis() >= 200 {
+            last_draw = Instant::now();
+            let rate = sim.steps as f64 / started.elapsed().as_secs_f64();
+            handle.set_position((1000.0 * sim.t / until) as u64);
+            handle.set_message(format!(
+                "t = {:.4} s, dt = {:.2e} s, {:.0} steps/s",
+                sim.t, sim.dt, rate
+            ));
+        }
+    };
+    (bar, tick)
+}
+
+fn announce(case: &Case, until: f64, threads: usize) {
+    eprintln!(
+        "{}: dx = {} m, h = {:.5} m, c0 = {:.3} m/s, to t = {until} s, {threads} threads",
+        case.name(),
+        case.dx(),
+        case.h(),
+        case.c0(),
+    );
+    eprintln!("effects: {}", case.effect_names().join(", "));
+}
+
+fn report(s: &sphlab::run::RunSummary) {
+    eprintln!(
+        "done: {} fluid + {} wall particles, {} steps in {:.1} s ({:.2} M particle-steps/s), \
+         max density error {:.2}%",
+        s.fluid_particles,
+        s.wall_particles,
+        s.steps,
+        s.wall_seconds,
+        s.particle_steps_per_second / 1e6,
+        100.0 * s.max_density_error
+    );
+}
+
+/// Writes frames and particle files as the run reaches their times.
+struct Writer {
+    out: PathBuf,
+    extras: Extras,
+    frame_times: Vec<f64>,
+    vtk_times: Vec<f64>,
+    range: ColorRange,
+    scene: Option<Arc<Scene>>,
+    pvd: Vec<(f64, String)>,
+    written: usize,
+    error: Option<String>,
+}
+
+impl Writer {
+    fn observe(&mut self, case: &Case, sim: &Simulation) {
+        if self.error.is_some() {
+            return;
+        }
+        if let Err(e) = self.write(case, sim) {
+            self.error = Some(e);
+        }
+    }
+
+    fn write(&mut self, case: &Case, sim: &Simulation) -> Result<(), String> {
+        let scene = self
+            .scene
+            .get_or_insert_with(|| Arc::new(Scene::new(case, sim)));
+        let snap = Snapshot::take(scene, sim);
+        let at = |times: &[f64]| times.iter().any(|&t| (t - sim.t).abs() <= 1e-9);
+        if at(&self.frame_times) {
+            let style = FrameStyle {
+                field: self.extras.field,
+                range: self.range,
+                width: self.extras.width,
+            };
+            let path = self.out.join("frames").join(render::frame_file_name(sim.t));
+            render::save_png(&frame::frame(&snap, &style), &path)
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            self.written += 1;
+        }
+        if at(&self.vtk_times) {
+            let name = format!("vtk/particles_{:05}.vtp", self.pvd.len());
+            let path = self.out.join(&name);
+            write_atomic(&path, vtk::vtp(&snap).as_bytes())
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            self.pvd.push((sim.t, name));
+            let index = self.out.join("particles.pvd");
+            write_atomic(&index, vtk::pvd(&self.pvd).as_bytes())
+                .map_err(|e| format!("cannot write {}: {e}", index.display()))?;
+            self.written += 1;
+        }
+        Ok(())
+    }
+}
+
 fn run(
     case_arg: &str,
     dx: Option<f64>,
     until: Option<f64>,
     out: Option<PathBuf>,
     threads: Option<usize>,
+    extras: Extras,
 ) -> ExitCode {
     let case = match load_case(case_arg, dx) {
         Ok(c) => c,
@@ -105,44 +409,48 @@ fn run(
             &format!("--until must be a positive number of seconds, got {until}"),
         );
     }
-    if threads == Some(0) {
-        return fail(BAD_INPUT, "--threads must be at least 1");
-    }
-    let pool = match rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
-        .build()
-    {
+    let frame_times = match Extras::times(extras.frames_every, until, "--frames-every") {
+        Ok(t) => t,
+        Err(e) => return fail(BAD_INPUT, &e),
+    };
+    let vtk_times = match Extras::times(extras.vtk_every, until, "--vtk-every") {
+        Ok(t) => t,
+        Err(e) => return fail(BAD_INPUT, &e),
+    };
+    let pool = match thread_pool(threads) {
         Ok(p) => p,
-        Err(e) => return fail(1, &format!("cannot start worker threads: {e}")),
+        Err((code, e)) => return fail(code, &e),
     };
     let out = out.unwrap_or_else(|| Path::new("out").join(case.name()));
-    eprintln!(
-        "{}: dx = {} m, h = {:.5} m, c0 = {:.3} m/s, to t = {until} s, {} threads",
-        case.name(),
-        case.dx(),
-        case.h(),
-        case.c0(),
-        pool.current_num_threads()
-    );
-    eprintln!("effects: {}", case.effect_names().join(", "));
-    let bar = ProgressBar::new(1000);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40.cyan/blue} {msg} [{elapsed_precise}, ETA {eta}]")
-            .expect("valid template"),
-    );
-    let started = Instant::now();
-    let mut last_draw = Instant::now();
+    for (dir, wanted) in [
+        ("frames", !frame_times.is_empty()),
+        ("vtk", !vtk_times.is_empty()),
+    ] {
+        if wanted && let Err(e) = std::fs::create_dir_all(out.join(dir)) {
+            return fail(
+                1,
+                &format!("cannot create {}: {e}", out.join(dir).display()),
+            );
+        }
+    }
+    announce(&case, until, pool.current_num_threads());
+    let mut writer = Writer {
+        out: out.clone(),
+        range: ColorRange::expected(extras.field, &case),
+        extras,
+        scene: None,
+        pvd: Vec::new(),
+        written: 0,
+        error: None,
+        frame_times,
+        vtk_times,
+    };
+    let mut observe_at = writer.frame_times.clone();
+    observe_at.extend(&writer.vtk_times);
+    let (bar, tick) = progress_bar(until);
     let result = pool.install(|| {
-        sphlab::run::run(&case, until, |sim| {
-            if last_draw.elapsed().as_millis() >= 200 {
-                last_draw = Instant::now();
-                let rate = sim.steps as f64 / started.elapsed().as_secs_f64();
-                bar.set_position((1000.0 * sim.t / until) as u64);
-                bar.set_message(format!(
-                    "t = {:.4} s, dt = {:.2e} s, {:.0} steps/s",
-                    sim.t, sim.dt, rate
-                ));
-            }
+        sphlab::run::run_observed(&case, until, &observe_at, tick, |sim| {
+            writer.observe(&case, sim)
         })
     });
     bar.finish_and_clear();
@@ -150,29 +458,115 @@ fn run(
         Ok(o) => o,
         Err(e) => return fail(1, &format!("{}: {e}", case.path.display())),
     };
+    if let Some(e) = writer.error {
+        return fail(1, &e);
+    }
     if let Err(e) = sphlab::output::write_results(&out, &output.series, &output.summary) {
         return fail(
             1,
             &format!("cannot write results to {}: {e}", out.display()),
         );
     }
-    let s = &output.summary;
-    eprintln!(
-        "done: {} fluid + {} wall particles, {} steps in {:.1} s ({:.2} M particle-steps/s), \
-         max density error {:.2}%",
-        s.fluid_particles,
-        s.wall_particles,
-        s.steps,
-        s.wall_seconds,
-        s.particle_steps_per_second / 1e6,
-        100.0 * s.max_density_error
-    );
+    report(&output.summary);
     eprintln!(
         "wrote {}/probes.csv and {}/run.json",
         out.display(),
         out.display()
     );
+    if writer.written > 0 {
+        eprintln!(
+            "wrote {} frame and particle files under {}",
+            writer.written,
+            out.display()
+        );
+    }
     ExitCode::SUCCESS
+}
+
+struct RenderArgs {
+    case: String,
+    dx: Option<f64>,
+    times: String,
+    color: String,
+    width: String,
+    until: Option<f64>,
+    out: Option<PathBuf>,
+    threads: Option<usize>,
+}
+
+fn render(a: RenderArgs) -> ExitCode {
+    match render_inner(a) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err((code, e)) => fail(code, &e),
+    }
+}
+
+fn render_inner(a: RenderArgs) -> Result<(), (u8, String)> {
+    let bad = |e: String| (BAD_INPUT, e);
+    let case = load_case(&a.case, a.dx).map_err(bad)?;
+    let field: Field = a.color.parse().map_err(bad)?;
+    let width = parse_width(&a.width).map_err(bad)?;
+    let max_time = 10.0 * case.spec.time.end;
+    let times = parse_times(&a.times, max_time).map_err(bad)?;
+    let last = times.last().copied().unwrap_or(0.0);
+    let until = a.until.unwrap_or(last);
+    if !(until.is_finite() && until > 0.0 && until <= max_time) {
+        return Err(bad(format!(
+            "--until must lie in (0, {max_time}] s (ten times the case's time.end), got {until}"
+        )));
+    }
+    if until < last {
+        return Err(bad(format!(
+            "--until {until} s ends before the last of --times ({last} s)"
+        )));
+    }
+    let pool = thread_pool(a.threads)?;
+    let out = a
+        .out
+        .unwrap_or_else(|| Path::new("renders").join(case.name()));
+    std::fs::create_dir_all(&out)
+        .map_err(|e| (1, format!("cannot create {}: {e}", out.display())))?;
+    announce(&case, until, pool.current_num_threads());
+    let mut scene: Option<Arc<Scene>> = None;
+    let mut snaps: Vec<Snapshot> = Vec::new();
+    let (bar, tick) = progress_bar(until);
+    let result = pool.install(|| {
+        sphlab::run::run_observed(&case, until, &times, tick, |sim| {
+            let scene = scene.get_or_insert_with(|| Arc::new(Scene::new(&case, sim)));
+            snaps.push(Snapshot::take(scene, sim));
+        })
+    });
+    bar.finish_and_clear();
+    let output = result.map_err(|e| (1, format!("{}: {e}", case.path.display())))?;
+    report(&output.summary);
+    let io = |path: &Path, e: std::io::Error| (1, format!("cannot write {}: {e}", path.display()));
+    let style = FrameStyle {
+        field,
+        range: ColorRange::of(field, &snaps),
+        width,
+    };
+    let mut written = Vec::new();
+    for snap in &snaps {
+        let path = out.join(render::frame_file_name(snap.t));
+        render::save_png(&frame::frame(snap, &style), &path).map_err(|e| io(&path, e))?;
+        written.push(path);
+    }
+    let path = out.join("sequence.png");
+    render::save_png(&frame::sequence(&snaps, &style), &path).map_err(|e| io(&path, e))?;
+    written.push(path);
+    for fig in figures::figures(&case, &output.series) {
+        let path = out.join(fig.file);
+        let pixmap = chart::draw(&fig.chart, figures::CHART_WIDTH, figures::CHART_HEIGHT);
+        render::save_png(&pixmap, &path).map_err(|e| io(&path, e))?;
+        written.push(path);
+    }
+    sphlab::output::write_results(&out, &output.series, &output.summary)
+        .map_err(|e| (1, format!("cannot write results to {}: {e}", out.display())))?;
+    for p in &written {
+        eprintln!("wrote {}", p.display());
+    }
+    eprintln!("wrote {}/probes.csv and run.json", out.display());
+    Ok(())
 }
 
 fn list_cases(dir: &Path) -> ExitCode {

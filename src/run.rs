@@ -80,7 +80,21 @@ pub struct RunOutput {
 pub fn run(
     case: &Case,
     until: f64,
+    progress: impl FnMut(&Simulation),
+) -> Result<RunOutput, SolverError> {
+    run_observed(case, until, &[], progress, |_| {})
+}
+
+/// Like [`run`], and `observe` sees the state exactly at each of the times `observe_at` (within
+/// [0, until]; unsorted and repeated times are fine), for frames and particle files. Landing on
+/// a time between probe samples shortens one step, so an observed run's probes differ from an
+/// unobserved one's at round-off level; with no times the run is the same step for step.
+pub fn run_observed(
+    case: &Case,
+    until: f64,
+    observe_at: &[f64],
     mut progress: impl FnMut(&Simulation),
+    mut observe: impl FnMut(&Simulation),
 ) -> Result<RunOutput, SolverError> {
     let started = Instant::now();
     let mut sim = case.build();
@@ -96,14 +110,47 @@ pub fn run(
         series.times.push(sim.t);
         series.values.push(probes.sample(sim));
     };
+    let mut pending: Vec<f64> = observe_at
+        .iter()
+        .copied()
+        .filter(|t| t.is_finite() && *t >= 0.0 && *t <= until)
+        .collect();
+    pending.sort_by(f64::total_cmp);
+    pending.dedup();
+    let mut pending = pending.into_iter().peekable();
+    // Times closer than this to a probe sample are observed at that sample.
+    let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * interval;
     record(&sim);
+    while let Some(&t) = pending.peek() {
+        if !same(t, 0.0) {
+            break;
+        }
+        observe(&sim);
+        pending.next();
+    }
     let mut k = 1u64;
     loop {
         // Output times are k · interval, computed from k so that rounding does not accumulate.
         let target = round_time(k as f64 * interval).min(until);
+        while let Some(&t) = pending.peek() {
+            if t >= target || same(t, target) {
+                break;
+            }
+            sim.advance_to(t, &mut progress);
+            check_finite(&sim)?;
+            observe(&sim);
+            pending.next();
+        }
         sim.advance_to(target, &mut progress);
         check_finite(&sim)?;
         record(&sim);
+        while let Some(&t) = pending.peek() {
+            if !same(t, target) {
+                break;
+            }
+            observe(&sim);
+            pending.next();
+        }
         if target >= until {
             break;
         }

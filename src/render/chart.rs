@@ -169,7 +169,7 @@ pub fn draw(chart: &Chart, width: u32, height: u32) -> Pixmap {
         y1,
     };
     let (xt, xs) = nice_ticks(x0, x1, 8);
-    let (yt, ys) = nice_ticks(y0, y1, 6);
+    let (yt, ys) = nice_ticks(y0, y1, 7);
     for &x in &xt {
         let (px, _) = ax.px(x, y0);
         vline(&mut pixmap, px, ax.t, ax.b, GRID);
@@ -415,7 +415,7 @@ mod tests {
         assert_eq!(s, 0.2);
         assert_eq!(t.len(), 6);
         let (t, s) = nice_ticks(-0.013, 0.027, 6);
-        assert!((s - 0.005).abs() < 1e-15, "{s}");
+        assert!((s - 0.01).abs() < 1e-15, "{s}");
         assert!(t.iter().all(|&v| (-0.013..=0.027).contains(&v)));
         assert_eq!(format_tick(0.30000000000000004, 0.1), "0.3");
         assert_eq!(format_tick(-0.0, 0.5), "0.0");

@@ -69,7 +69,8 @@ fn datasets(
                 .map(|(t, v)| scale(t, v))
                 .collect(),
             mark: Mark::MARKERS[(first_marker + k) % Mark::MARKERS.len()],
-            color: PALETTE[(first_marker + k + 1) % PALETTE.len()],
+            // The first two colours are the simulated lines'.
+            color: PALETTE[2 + (first_marker + k) % (PALETTE.len() - 2)],
         })
         .collect()
 }
@@ -85,7 +86,17 @@ fn front(case: &Case, series: &ProbeSeries) -> Option<Figure> {
         mark: Mark::Line,
         color: PALETTE[0],
     }];
-    all.extend(datasets(case, "front", 0, nondim));
+    // Experiments in longer channels go on past the tank's end wall, and past the run's end:
+    // only the part this run can be compared with is drawn.
+    let (t_end, z_end) = (
+        all[0].points.last().map_or(0.0, |p| p.0),
+        case.spec.tank.width / l,
+    );
+    for mut d in datasets(case, "front", 0, nondim) {
+        d.points
+            .retain(|&(t, z)| t <= t_end * 1.02 && z <= z_end * 1.02);
+        all.push(d);
+    }
     Some(Figure {
         file: "front.png",
         chart: Chart {
@@ -114,7 +125,7 @@ fn heights(case: &Case, series: &ProbeSeries) -> Option<Figure> {
             label: sim_label(case, &format!("height at the {what}")),
             points: sim.into_iter().map(|(t, h)| nondim(t, h)).collect(),
             mark: Mark::Line,
-            color: PALETTE[3 * k],
+            color: PALETTE[k],
         });
         let data = datasets(case, probe, markers, nondim);
         markers += data.len();
@@ -165,7 +176,8 @@ fn elevations(case: &Case, series: &ProbeSeries) -> Option<Figure> {
         else {
             continue;
         };
-        let color = PALETTE[3 * k];
+        // Simulation solid, theory dashed, in the same colour per probe.
+        let color = PALETTE[k];
         all.push(Series {
             label: sim_label(case, &format!("{probe}, x = {x} m")),
             points: sim.iter().map(|&(t, y)| mm(t, y)).collect(),
@@ -179,7 +191,7 @@ fn elevations(case: &Case, series: &ProbeSeries) -> Option<Figure> {
                 .map(|&(t, _)| (t, 1000.0 * theory.elevation(x, t)))
                 .collect(),
             mark: Mark::DashedLine,
-            color: PALETTE[3 * k + 1],
+            color,
         });
         let data = datasets(case, probe, markers, mm);
         markers += data.len();

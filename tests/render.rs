@@ -1,0 +1,386 @@
+//! The renderer checked on real pixels: water where the water is, walls where the case puts
+//! them, labels present; the VTK files parse back; bad command lines fail cleanly.
+
+use sphlab::case::Case;
+use sphlab::render::frame::{self, BACKGROUND, FrameStyle, HEADER, WALL, frame_layout};
+use sphlab::render::{ColorRange, Field, vtk};
+use sphlab::snapshot::{Scene, Snapshot};
+use std::path::Path;
+use std::process::Command;
+use std::sync::Arc;
+use tiny_skia::Pixmap;
+
+const WIDTH: u32 = 800;
+
+fn case(name: &str, dx: f64) -> Case {
+    Case::load(Path::new(&format!("cases/{name}.toml")))
+        .unwrap()
+        .with_dx(dx)
+        .unwrap()
+}
+
+/// The case's state at t = 0, and its frame coloured by `field`.
+fn initial(name: &str, dx: f64, field: Field) -> (Snapshot, Pixmap) {
+    let case = case(name, dx);
+    let sim = case.build();
+    let scene = Arc::new(Scene::new(&case, &sim));
+    let snap = Snapshot::take(&scene, &sim);
+    let style = FrameStyle {
+        field,
+        range: ColorRange::of(field, std::slice::from_ref(&snap)),
+        width: WIDTH,
+    };
+    let pixmap = frame::frame(&snap, &style);
+    (snap, pixmap)
+}
+
+fn rgb(p: &Pixmap, x: u32, y: u32) -> [u8; 3] {
+    let c = p.pixel(x, y).unwrap();
+    [c.red(), c.green(), c.blue()]
+}
+
+/// Fraction of the pixels inside the world rectangle (shrunk by `inset` pixels) that pass `test`.
+fn fraction(
+    snap: &Snapshot,
+    p: &Pixmap,
+    x: [f64; 2],
+    y: [f64; 2],
+    inset: f32,
+    test: impl Fn([u8; 3]) -> bool,
+) -> f64 {
+    let layout = frame_layout(&snap.scene, p.width());
+    let (l, t) = layout.to_pixel(x[0], y[1]);
+    let (r, b) = layout.to_pixel(x[1], y[0]);
+    let (l, t, r, b) = (
+        (l + inset) as u32,
+        (t + inset) as u32,
+        (r - inset) as u32,
+        (b - inset) as u32,
+    );
+    assert!(r > l && b > t, "empty rectangle");
+    let mut hits = 0;
+    for py in t..b {
+        for px in l..r {
+            hits += test(rgb(p, px, py)) as usize;
+        }
+    }
+    hits as f64 / ((r - l) * (b - t)) as f64
+}
+
+fn is_water(c: [u8; 3]) -> bool {
+    c != BACKGROUND && c != WALL
+}
+
+#[test]
+fn water_fills_the_column_and_nothing_else() {
+    let (snap, p) = initial("dam_break", 0.0073, Field::Speed);
+    let column = fraction(&snap, &p, [0.0, 0.146], [0.0, 0.292], 1.0, is_water);
+    assert!(column > 0.9, "column {column}");
+    let empty = fraction(&snap, &p, [0.146, 0.584], [0.0, 0.584], 2.0, |c| {
+        c != BACKGROUND
+    });
+    assert!(empty < 0.01, "empty part {empty}");
+    let above = fraction(&snap, &p, [0.0, 0.146], [0.3, 0.584], 2.0, |c| {
+        c != BACKGROUND
+    });
+    assert!(above < 0.01, "above the column {above}");
+}
+
+#[test]
+fn walls_and_obstacle_are_where_the_case_puts_them() {
+    let (snap, p) = initial("dam_break_obstacle", 0.0073, Field::Speed);
+    let d = snap.scene.wall_thickness;
+    let obstacle = fraction(&snap, &p, [0.292, 0.316], [0.0, 0.048], 2.0, |c| c == WALL);
+    assert_eq!(obstacle, 1.0, "obstacle");
+    let floor = fraction(&snap, &p, [-d, 0.584 + d], [-d, 0.0], 2.0, |c| c == WALL);
+    assert_eq!(floor, 1.0, "floor");
+    let right = fraction(&snap, &p, [0.584, 0.584 + d], [0.0, 0.584], 2.0, |c| {
+        c == WALL
+    });
+    assert_eq!(right, 1.0, "right wall");
+    // Just beside the obstacle there is neither wall nor water at t = 0.
+    let beside = fraction(&snap, &p, [0.25, 0.285], [0.0, 0.048], 2.0, |c| {
+        c == BACKGROUND
+    });
+    assert_eq!(beside, 1.0, "beside the obstacle");
+}
+
+#[test]
+fn a_closed_tank_has_a_roof() {
+    let (snap, p) = initial("sloshing", 0.01, Field::Speed);
+    let d = snap.scene.wall_thickness;
+    let roof = fraction(&snap, &p, [0.0, 0.4], [0.2, 0.2 + d], 2.0, |c| c == WALL);
+    assert_eq!(roof, 1.0);
+}
+
+#[test]
+fn the_colour_field_changes_the_image() {
+    // At rest the speed is zero everywhere but the pressure grows with depth.
+    let (snap, speed) = initial("dam_break", 0.0073, Field::Speed);
+    let (_, pressure) = initial("dam_break", 0.0073, Field::Pressure);
+    let (_, density) = initial("dam_break", 0.0073, Field::Density);
+    let differ = |a: &Pixmap, b: &Pixmap| {
+        a.pixels()
+            .iter()
+            .zip(b.pixels())
+            .filter(|(x, y)| x != y)
+            .count()
+    };
+    assert!(differ(&speed, &pressure) > 5000);
+    assert!(differ(&pressure, &density) > 1000);
+    // Hydrostatic pressure: the bottom of the column is brighter (higher in viridis) than its top.
+    let layout = frame_layout(&snap.scene, WIDTH);
+    let luma = |c: [u8; 3]| c.iter().map(|&v| v as u32).sum::<u32>();
+    let at = |y: f64| {
+        let (x, y) = layout.to_pixel(snap.scene.dx * 5.5, y);
+        rgb(&pressure, x as u32, y as u32)
+    };
+    assert!(luma(at(snap.scene.dx * 0.5)) > luma(at(0.292 - snap.scene.dx * 0.5)));
+}
+
+#[test]
+fn labels_and_colour_bar_are_drawn() {
+    let (snap, p) = initial("dam_break", 0.0073, Field::Speed);
+    let layout = frame_layout(&snap.scene, WIDTH);
+    let ink = |x0: u32, x1: u32, y0: u32, y1: u32| {
+        (y0..y1)
+            .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+            .filter(|&(x, y)| rgb(&p, x, y) != BACKGROUND)
+            .count()
+    };
+    // The time label at the top left, the case name and dx at the top right.
+    assert!(ink(0, 200, 0, HEADER as u32) > 100, "time label");
+    let right = (layout.left + layout.width) as u32;
+    assert!(
+        ink(right - 250, right, 0, HEADER as u32) > 100,
+        "case label"
+    );
+    // The colour bar and its labels, right of the scene.
+    let bar = ink(
+        right + 1,
+        WIDTH,
+        layout.top as u32,
+        (layout.top + layout.height) as u32,
+    );
+    assert!(bar > 2000, "colour bar {bar}");
+}
+
+#[test]
+fn sequence_stacks_frames_with_one_colour_bar() {
+    let case = case("dam_break", 0.0146);
+    let mut sim = case.build();
+    let scene = Arc::new(Scene::new(&case, &sim));
+    let first = Snapshot::take(&scene, &sim);
+    sim.advance_to(0.02, |_| {});
+    let second = Snapshot::take(&scene, &sim);
+    let snaps = [first, second];
+    let style = FrameStyle {
+        field: Field::Speed,
+        range: ColorRange::of(Field::Speed, &snaps),
+        width: 500,
+    };
+    let one = frame::frame(&snaps[0], &style);
+    let both = frame::sequence(&snaps, &style);
+    assert_eq!(both.width(), 500);
+    assert!(
+        both.height() > 2 * one.height() - 40,
+        "{} vs {}",
+        both.height(),
+        one.height()
+    );
+}
+
+/// The numbers of the DataArray named `name` in a VTK XML file.
+fn data_array(xml: &str, name: &str) -> Vec<f64> {
+    let tag = format!("Name=\"{name}\"");
+    let start = xml.find(&tag).unwrap_or_else(|| panic!("no array {name}"));
+    let body = &xml[start..];
+    let open = body.find('>').unwrap() + 1;
+    let close = body.find("</DataArray>").unwrap();
+    body[open..close]
+        .split_whitespace()
+        .map(|v| v.parse().unwrap())
+        .collect()
+}
+
+fn attribute(xml: &str, name: &str) -> String {
+    let key = format!("{name}=\"");
+    let start = xml.find(&key).unwrap() + key.len();
+    xml[start..].split('"').next().unwrap().to_string()
+}
+
+#[test]
+fn vtp_parses_back_with_the_same_particles() {
+    let case = case("still_water", 0.02);
+    let mut sim = case.build();
+    let scene = Arc::new(Scene::new(&case, &sim));
+    sim.advance_to(0.01, |_| {});
+    let snap = Snapshot::take(&scene, &sim);
+    let xml = vtk::vtp(&snap);
+    let n = snap.pos.len();
+    assert!(n > 50);
+    assert_eq!(attribute(&xml, "NumberOfPoints"), n.to_string());
+    let pos = data_array(&xml, "position");
+    let vel = data_array(&xml, "velocity");
+    assert_eq!(pos.len(), 3 * n);
+    assert_eq!(vel.len(), 3 * n);
+    for i in 0..n {
+        assert_eq!(
+            [pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]],
+            [snap.pos[i].x, snap.pos[i].y, 0.0]
+        );
+        assert_eq!([vel[3 * i], vel[3 * i + 1]], [snap.vel[i].x, snap.vel[i].y]);
+    }
+    assert_eq!(data_array(&xml, "pressure"), snap.pressure);
+    assert_eq!(data_array(&xml, "density"), snap.density);
+    assert_eq!(data_array(&xml, "TimeValue"), vec![snap.t]);
+    let connectivity = data_array(&xml, "connectivity");
+    let offsets = data_array(&xml, "offsets");
+    assert_eq!(connectivity, (0..n).map(|i| i as f64).collect::<Vec<_>>());
+    assert_eq!(offsets, (1..=n).map(|i| i as f64).collect::<Vec<_>>());
+    let pvd = vtk::pvd(&[(0.0, "vtk/a.vtp".into()), (0.5, "vtk/b.vtp".into())]);
+    assert_eq!(pvd.matches("<DataSet ").count(), 2);
+    assert!(pvd.contains("timestep=\"0.5\"") && pvd.contains("file=\"vtk/b.vtp\""));
+}
+
+#[test]
+fn observed_runs_land_on_the_requested_times() {
+    let case = case("still_water", 0.02);
+    let mut seen = Vec::new();
+    let observed = sphlab::run::run_observed(
+        &case,
+        0.05,
+        &[0.033, 0.0, 0.02, 0.033, 0.9],
+        |_| {},
+        |sim| seen.push(sim.t),
+    )
+    .unwrap();
+    assert_eq!(seen, vec![0.0, 0.02, 0.033]);
+    let plain = sphlab::run::run(&case, 0.05, |_| {}).unwrap();
+    assert_eq!(observed.series.times, plain.series.times);
+}
+
+fn sphlab(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_sphlab"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn bad_render_arguments_are_one_line_errors() {
+    for (args, needle) in [
+        (vec!["--color", "vorticity"], "vorticity"),
+        (vec!["--times", "0.2,abc"], "abc"),
+        (vec!["--times", ""], "--times"),
+        (vec!["--times", "-1"], "-1"),
+        (vec!["--times", "1e6"], "beyond"),
+        (vec!["--times", "nan"], "NaN"),
+        (vec!["--width", "-5"], "-5"),
+        (vec!["--width", "wide"], "wide"),
+        (vec!["--until", "0.1"], "--until"),
+        (vec!["--dx", "-1"], "dx"),
+    ] {
+        let mut all = vec!["render", "dam_break"];
+        all.extend(&args);
+        let out = sphlab(&all);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(
+            err.starts_with("error: ") && err.contains(needle),
+            "{args:?}: {err}"
+        );
+    }
+    for args in [
+        vec!["run", "still_water", "--frames-every", "-1"],
+        vec!["run", "still_water", "--vtk-every", "0"],
+        vec![
+            "run",
+            "still_water",
+            "--frames-every",
+            "0.1",
+            "--color",
+            "heat",
+        ],
+        vec!["run", "still_water", "--frames-every", "1e-9"],
+    ] {
+        let out = sphlab(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn render_and_run_write_their_files() {
+    let dir = std::env::temp_dir().join(format!("sphlab-render-test-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let render_dir = dir.join("render");
+    let out = sphlab(&[
+        "render",
+        "dam_break",
+        "--dx",
+        "0.0146",
+        "--times",
+        "0.05,0",
+        "--width",
+        "400",
+        "--out",
+        render_dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in [
+        "frame_t0.000.png",
+        "frame_t0.050.png",
+        "sequence.png",
+        "front.png",
+        "heights.png",
+        "probes.csv",
+    ] {
+        let path = render_dir.join(f);
+        assert!(path.exists(), "{} missing", path.display());
+    }
+    let frame = Pixmap::load_png(render_dir.join("frame_t0.050.png")).unwrap();
+    assert_eq!(frame.width(), 400);
+
+    let run_dir = dir.join("run");
+    let out = sphlab(&[
+        "run",
+        "sloshing",
+        "--dx",
+        "0.02",
+        "--until",
+        "0.05",
+        "--frames-every",
+        "0.025",
+        "--vtk-every",
+        "0.02",
+        "--out",
+        run_dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in [
+        "frames/frame_t0.000.png",
+        "frames/frame_t0.025.png",
+        "frames/frame_t0.050.png",
+    ] {
+        assert!(run_dir.join(f).exists(), "{f} missing");
+    }
+    let pvd = std::fs::read_to_string(run_dir.join("particles.pvd")).unwrap();
+    assert_eq!(pvd.matches("<DataSet ").count(), 3, "{pvd}");
+    for k in 0..3 {
+        let vtp =
+            std::fs::read_to_string(run_dir.join(format!("vtk/particles_{k:05}.vtp"))).unwrap();
+        assert_eq!(data_array(&vtp, "TimeValue"), vec![[0.0, 0.02, 0.04][k]]);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
