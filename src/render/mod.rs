@@ -68,9 +68,10 @@ pub struct ColorRange {
 }
 
 impl ColorRange {
-    /// A range that covers the snapshots' values from the 0.5 % to the 99.5 % quantile (a few
-    /// impact spikes would otherwise wash out the whole picture). Speed starts at 0; density is
-    /// centred on the rest density.
+    /// A range that covers the snapshots' values up to the 99.5 % quantile (a few impact spikes
+    /// would otherwise wash out the whole picture). Speed starts at 0, pressure at 0 or its 5 %
+    /// quantile if that is negative; density is centred on the rest density and covers its
+    /// 0.5 % to 99.5 % quantiles.
     pub fn of(field: Field, snaps: &[Snapshot]) -> Self {
         let mut all: Vec<f64> = snaps
             .iter()
@@ -88,8 +89,10 @@ impl ColorRange {
         let (lo, hi) = (quantile(0.005), quantile(0.995));
         let range = match field {
             Field::Speed => Self { lo: 0.0, hi },
+            // A handful of strongly negative pressures (particles torn off a wall) would
+            // otherwise squeeze the whole water body into the middle of the map.
             Field::Pressure => Self {
-                lo: lo.min(0.0),
+                lo: quantile(0.05).min(0.0),
                 hi,
             },
             Field::Density => {
