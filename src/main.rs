@@ -31,7 +31,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a case headless and write probes.csv and run.json.
+    /// Run a case headless and write probes.csv and run.json (and, on request, PNG frames and
+    /// ParaView particle files).
     Run {
         /// Case file, or the name of a case in ./cases (e.g. dam_break).
         case: String,
@@ -84,7 +85,8 @@ enum Command {
         /// Particle spacing in metres (overrides the case's resolution.dx).
         #[arg(long, allow_hyphen_values = true)]
         dx: Option<f64>,
-        /// Comma-separated times in seconds to draw frames at.
+        /// Comma-separated times in seconds to draw frames at, each within [0, 10 × the case's
+        /// time.end].
         #[arg(
             long,
             value_name = "T1,T2,...",
@@ -509,7 +511,10 @@ fn render_inner(a: RenderArgs) -> Result<(), (u8, String)> {
     let max_time = 10.0 * case.spec.time.end;
     let times = parse_times(&a.times, max_time).map_err(bad)?;
     let last = times.last().copied().unwrap_or(0.0);
-    let until = a.until.unwrap_or(last);
+    // At least one probe interval, so that `--times 0` still runs and charts something.
+    let until = a
+        .until
+        .unwrap_or_else(|| last.max(case.spec.time.output_interval));
     if !(until.is_finite() && until > 0.0 && until <= max_time) {
         return Err(bad(format!(
             "--until must lie in (0, {max_time}] s (ten times the case's time.end), got {until}"

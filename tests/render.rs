@@ -384,3 +384,79 @@ fn render_and_run_write_their_files() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A probe's name and its value as a function of time.
+type Column<'a> = (&'a str, fn(f64) -> f64);
+
+/// A probe series with the given columns, sampled at 0, 0.1, ..., 1 s.
+fn series(columns: &[Column]) -> sphlab::run::ProbeSeries {
+    let times: Vec<f64> = (0..=10).map(|k| k as f64 / 10.0).collect();
+    sphlab::run::ProbeSeries {
+        names: columns.iter().map(|c| c.0.to_string()).collect(),
+        values: times
+            .iter()
+            .map(|&t| columns.iter().map(|c| c.1(t)).collect())
+            .collect(),
+        times,
+    }
+}
+
+#[test]
+fn dam_break_charts_are_nondimensional_and_carry_every_dataset() {
+    use sphlab::render::figures::figures;
+    let case = case("dam_break", 0.0073);
+    let s = series(&[
+        ("front", |t| 0.146 + 0.5 * t),
+        ("height_left", |_| 0.292),
+        ("height_right", |_| 0.0),
+    ]);
+    let figs = figures(&case, &s);
+    let files: Vec<&str> = figs.iter().map(|f| f.file).collect();
+    assert_eq!(files, ["front.png", "heights.png"]);
+    let front = &figs[0].chart;
+    // One simulated line plus every experimental dataset, each with its own label.
+    assert_eq!(front.series.len(), 1 + case.references.len());
+    for d in &case.references {
+        assert!(
+            front.series.iter().any(|s| s.label == d.label),
+            "{}",
+            d.label
+        );
+    }
+    // T = t·sqrt(2g/L), z/L: the simulated front starts at (0, 1).
+    assert_eq!(front.series[0].points[0], (0.0, 1.0));
+    let t1 = front.series[0].points[10].0;
+    assert!((t1 - (2.0 * 9.81 / 0.146f64).sqrt()).abs() < 1e-12);
+    // Heights as h/(2L): the full column is 1.
+    assert_eq!(figs[1].chart.series[0].points[0].1, 1.0);
+    // Experimental points beyond the run or the tank's end wall are left out.
+    for d in &front.series[1..] {
+        assert!(
+            d.points
+                .iter()
+                .all(|&(t, z)| t <= 1.02 * t1 && z <= 4.0 * 1.02)
+        );
+    }
+}
+
+#[test]
+fn sloshing_chart_has_linear_theory() {
+    use sphlab::render::figures::figures;
+    let case = case("sloshing", 0.01);
+    let s = series(&[("y1", |_| 0.12), ("y2", |_| 0.125)]);
+    let figs = figures(&case, &s);
+    assert_eq!(figs.len(), 1);
+    assert_eq!(figs[0].file, "elevations.png");
+    let chart = &figs[0].chart;
+    assert_eq!(chart.series.len(), 4);
+    // Elevation above the still depth, in millimetres.
+    assert_eq!(chart.series[0].points[3].1, 0.0);
+    assert!((chart.series[2].points[3].1 - 5.0).abs() < 1e-9);
+    let theory = &chart.series[1];
+    assert!(theory.label.contains("theory"));
+    assert_eq!(theory.points[0].1, 0.0);
+    assert!(
+        theory.points.iter().any(|p| p.1.abs() > 1.0),
+        "the forced tank sloshes"
+    );
+}
