@@ -53,7 +53,7 @@ enum Command {
         #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
         frames_every: Option<f64>,
         /// Also write the fluid particles every SECONDS as VTK files OUT/vtk/*.vtp, indexed by
-        /// OUT/particles.pvd (open that in ParaView).
+        /// OUT/particles.pvd (open that in ParaView); the walls go to OUT/vtk/walls.vtp.
         #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
         vtk_every: Option<f64>,
         /// Field that colours the frames of --frames-every: speed, pressure or density.
@@ -378,6 +378,11 @@ impl Writer {
             self.written += 1;
         }
         if at(&self.vtk_times) {
+            if self.pvd.is_empty() {
+                let path = self.out.join("vtk/walls.vtp");
+                write_atomic(&path, vtk::walls_vtp(scene).as_bytes())
+                    .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            }
             let name = format!("vtk/particles_{:05}.vtp", self.pvd.len());
             let path = self.out.join(&name);
             write_atomic(&path, vtk::vtp(&snap).as_bytes())

@@ -375,6 +375,10 @@ fn render_and_run_write_their_files() {
     ] {
         assert!(run_dir.join(f).exists(), "{f} missing");
     }
+    let walls = std::fs::read_to_string(run_dir.join("vtk/walls.vtp")).unwrap();
+    let wall_count: usize = attribute(&walls, "NumberOfPoints").parse().unwrap();
+    assert!(wall_count > 100);
+    assert_eq!(data_array(&walls, "position").len(), 3 * wall_count);
     let pvd = std::fs::read_to_string(run_dir.join("particles.pvd")).unwrap();
     assert_eq!(pvd.matches("<DataSet ").count(), 3, "{pvd}");
     for k in 0..3 {

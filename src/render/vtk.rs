@@ -1,13 +1,34 @@
 //! Particle files for ParaView: one VTK XML PolyData file (`.vtp`, ASCII) per instant with the
 //! fluid particles as vertices carrying velocity, pressure and density, and a `.pvd` collection
-//! that indexes them by time. Values are written with round-trip precision.
+//! that indexes them by time, and the wall particles once in `walls.vtp`. Values are written
+//! with round-trip precision.
 
-use crate::snapshot::Snapshot;
+use crate::snapshot::{Scene, Snapshot};
+use glam::DVec2;
 use std::fmt::Write as _;
 
 /// The `.vtp` text of a snapshot's fluid particles (z = 0).
 pub fn vtp(snap: &Snapshot) -> String {
-    let n = snap.pos.len();
+    let vel: Vec<f64> = snap.vel.iter().flat_map(|v| [v.x, v.y, 0.0]).collect();
+    points_vtp(
+        Some(snap.t),
+        &snap.pos,
+        &[
+            ("velocity", 3, &vel),
+            ("pressure", 1, &snap.pressure),
+            ("density", 1, &snap.density),
+        ],
+    )
+}
+
+/// The `.vtp` text of the wall particles, which do not move in the tank's frame.
+pub fn walls_vtp(scene: &Scene) -> String {
+    points_vtp(None, &scene.wall_pos, &[])
+}
+
+/// Points as vertices with per-point arrays (name, components, values).
+fn points_vtp(t: Option<f64>, pos: &[DVec2], arrays: &[(&str, usize, &[f64])]) -> String {
+    let n = pos.len();
     let mut s = String::with_capacity(120 * n + 1024);
     s.push_str("<?xml version=\"1.0\"?>\n");
     s.push_str(
@@ -19,28 +40,27 @@ pub fn vtp(snap: &Snapshot) -> String {
          NumberOfStrips=\"0\" NumberOfPolys=\"0\">"
     )
     .unwrap();
-    writeln!(
-        s,
-        "<FieldData>\n<DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" \
-         format=\"ascii\">{}</DataArray>\n</FieldData>",
-        snap.t
-    )
-    .unwrap();
-    s.push_str("<PointData Scalars=\"pressure\" Vectors=\"velocity\">\n");
-    array(
-        &mut s,
-        "velocity",
-        3,
-        snap.vel.iter().flat_map(|v| [v.x, v.y, 0.0]),
-    );
-    array(&mut s, "pressure", 1, snap.pressure.iter().copied());
-    array(&mut s, "density", 1, snap.density.iter().copied());
-    s.push_str("</PointData>\n<Points>\n");
+    if let Some(t) = t {
+        writeln!(
+            s,
+            "<FieldData>\n<DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" \
+             format=\"ascii\">{t}</DataArray>\n</FieldData>"
+        )
+        .unwrap();
+    }
+    if !arrays.is_empty() {
+        s.push_str("<PointData Scalars=\"pressure\" Vectors=\"velocity\">\n");
+        for &(name, components, values) in arrays {
+            array(&mut s, name, components, values.iter().copied());
+        }
+        s.push_str("</PointData>\n");
+    }
+    s.push_str("<Points>\n");
     array(
         &mut s,
         "position",
         3,
-        snap.pos.iter().flat_map(|p| [p.x, p.y, 0.0]),
+        pos.iter().flat_map(|p| [p.x, p.y, 0.0]),
     );
     s.push_str("</Points>\n<Verts>\n");
     s.push_str("<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
