@@ -1,7 +1,8 @@
 //! sphlab: 2D weakly-compressible SPH for free-surface flows.
 //!
 //! The data flows one way: a [`case`] file becomes particles, the [`sph`] solver advances them,
-//! [`probes`] measure them, [`output`] writes them. [`theory`] holds the independent references
+//! [`probes`] measure them, [`output`] writes them and [`render`] draws them from
+//! [`snapshot`] copies. [`theory`] holds the independent references
 //! (linear sloshing, experimental datasets) that results are compared with.
 
 pub mod case;

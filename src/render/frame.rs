@@ -91,8 +91,26 @@ fn world_box(scene: &Scene) -> (f64, f64, f64, f64) {
 
 /// Layout of a single frame: header, scene, colour bar.
 pub fn frame_layout(scene: &Scene, width: u32) -> SceneLayout {
-    SceneLayout::new(scene, width, HEADER)
+    SceneLayout::new(scene, width, HEADER + names_below(scene, width))
 }
+
+/// The case name and dx, as the header shows them.
+fn names(scene: &Scene) -> String {
+    format!("{}, dx = {} m", scene.case_name, scene.dx)
+}
+
+/// Extra header height when the names do not fit beside the time label and go below it.
+fn names_below(scene: &Scene, width: u32) -> f32 {
+    let time = text_width("t = 00.00 s", TextStyle::Title) as f32;
+    let room = width as f32 - 2.0 * MARGIN - time - 16.0;
+    if text_width(&names(scene), TextStyle::Small) as f32 <= room {
+        0.0
+    } else {
+        NAMES_LINE
+    }
+}
+
+const NAMES_LINE: f32 = 20.0;
 
 /// A single frame.
 pub fn frame(snap: &Snapshot, style: &FrameStyle) -> Pixmap {
@@ -112,14 +130,16 @@ pub fn sequence(snaps: &[Snapshot], style: &FrameStyle) -> Pixmap {
     };
     let panel = SceneLayout::new(&first.scene, style.width, HEADER);
     let panel_height = HEADER + panel.height + 4.0;
-    let height = (snaps.len() as f32 * panel_height + MARGIN).ceil() as u32;
+    let extra = names_below(&first.scene, style.width);
+    let height = (extra + snaps.len() as f32 * panel_height + MARGIN).ceil() as u32;
     let mut pixmap = blank(style.width, height);
     for (k, snap) in snaps.iter().enumerate() {
-        let layout = SceneLayout::new(&snap.scene, style.width, k as f32 * panel_height + HEADER);
+        let top = extra + k as f32 * panel_height + HEADER;
+        let layout = SceneLayout::new(&snap.scene, style.width, top);
         header(&mut pixmap, snap, &layout, k == 0);
         draw_scene(&mut pixmap, snap, &layout, style);
     }
-    colorbar(&mut pixmap, style, HEADER, height as f32 - MARGIN);
+    colorbar(&mut pixmap, style, extra + HEADER, height as f32 - MARGIN);
     pixmap
 }
 
@@ -139,25 +159,41 @@ fn paint(c: [u8; 3]) -> Paint<'static> {
     p
 }
 
-/// Label band above a scene: the time at the left; the case and dx at the right if `names`.
-fn header(pixmap: &mut Pixmap, snap: &Snapshot, layout: &SceneLayout, names: bool) {
-    let y = layout.top - HEADER + 5.0;
+/// Label band above a scene: the time at the left; if `with_names`, the case and dx at the
+/// right, or on a line of their own below the time when the image is too narrow.
+fn header(pixmap: &mut Pixmap, snap: &Snapshot, layout: &SceneLayout, with_names: bool) {
+    let width = pixmap.width();
+    let below = if with_names {
+        names_below(&snap.scene, width)
+    } else {
+        0.0
+    };
+    let y = layout.top - HEADER - below + 5.0;
     let time = format!("t = {:.2} s", snap.t);
+    let (left, right) = (MARGIN, width as f32 - MARGIN);
     draw_text(
         pixmap,
         &time,
-        layout.left,
+        left,
         y,
         Anchor::TopLeft,
         TextStyle::Title,
         INK,
     );
-    if names {
-        let s = &snap.scene;
-        let text = format!("{}, dx = {} m", s.case_name, s.dx);
-        let right = layout.left + layout.width;
-        let room = layout.width - text_width(&time, TextStyle::Title) as f32 - 16.0;
-        if text_width(&text, TextStyle::Small) as f32 <= room {
+    if with_names {
+        let text = names(&snap.scene);
+        if below > 0.0 {
+            let y = y + TextStyle::Title.height() as f32 + 2.0;
+            draw_text(
+                pixmap,
+                &text,
+                left,
+                y,
+                Anchor::TopLeft,
+                TextStyle::Small,
+                INK,
+            );
+        } else {
             draw_text(
                 pixmap,
                 &text,
