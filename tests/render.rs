@@ -150,11 +150,11 @@ fn labels_and_colour_bar_are_drawn() {
     };
     // The time label at the top left, the case name and dx at the top right.
     assert!(ink(0, 200, 0, HEADER as u32) > 100, "time label");
-    let right = (layout.left + layout.width) as u32;
     assert!(
-        ink(right - 250, right, 0, HEADER as u32) > 100,
+        ink(WIDTH - 250, WIDTH, 0, HEADER as u32) > 100,
         "case label"
     );
+    let right = (layout.left + layout.width) as u32;
     // The colour bar and its labels, right of the scene.
     let bar = ink(
         right + 1,
@@ -163,6 +163,26 @@ fn labels_and_colour_bar_are_drawn() {
         (layout.top + layout.height) as u32,
     );
     assert!(bar > 2000, "colour bar {bar}");
+}
+
+#[test]
+fn narrow_frames_keep_the_case_label_on_a_second_line() {
+    let case = case("dam_break_obstacle", 0.0146);
+    let sim = case.build();
+    let snap = Snapshot::take(&Arc::new(Scene::new(&case, &sim)), &sim);
+    let style = FrameStyle {
+        field: Field::Speed,
+        range: ColorRange::of(Field::Speed, std::slice::from_ref(&snap)),
+        width: frame::MIN_WIDTH,
+    };
+    let p = frame::frame(&snap, &style);
+    let layout = frame_layout(&snap.scene, frame::MIN_WIDTH);
+    assert!(layout.top > HEADER);
+    let second_line = (HEADER as u32 - 6..layout.top as u32)
+        .flat_map(|y| (0..150).map(move |x| (x, y)))
+        .filter(|&(x, y)| rgb(&p, x, y) != BACKGROUND)
+        .count();
+    assert!(second_line > 100, "{second_line}");
 }
 
 #[test]
