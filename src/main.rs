@@ -226,6 +226,12 @@ impl Extras {
         let Some(every) = every else {
             return Ok(Vec::new());
         };
+        if every > until {
+            return Err(format!(
+                "{flag} {every} s is longer than the run ({until} s): nothing but t = 0 would be \
+                 written; choose a shorter interval"
+            ));
+        }
         let n = (until / every + 1e-9).floor() as u64;
         if n > MAX_OUTPUTS as u64 {
             return Err(format!(

@@ -324,6 +324,15 @@ fn bad_render_arguments_are_one_line_errors() {
             "heat",
         ],
         vec!["run", "still_water", "--frames-every", "1e-9"],
+        vec!["run", "still_water", "--until", "0.1", "--vtk-every", "5"],
+        vec![
+            "run",
+            "still_water",
+            "--frames-every",
+            "0.1",
+            "--width",
+            "0",
+        ],
     ] {
         let out = sphlab(&args);
         let err = String::from_utf8_lossy(&out.stderr);

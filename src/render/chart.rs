@@ -239,7 +239,11 @@ pub fn draw(chart: &Chart, width: u32, height: u32) -> Pixmap {
         draw_line(&mut pixmap, &ax, s);
     }
     for s in chart.series.iter().filter(|s| !s.mark.is_line()) {
-        for &(x, y) in &s.points {
+        for &(x, y) in s
+            .points
+            .iter()
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+        {
             let (px, py) = ax.px(x, y);
             marker(&mut pixmap, s.mark, px, py, s.color);
         }
@@ -248,14 +252,21 @@ pub fn draw(chart: &Chart, width: u32, height: u32) -> Pixmap {
     pixmap
 }
 
+/// A polyline through the series; a non-finite value (a probe that found no water) breaks it.
 fn draw_line(pixmap: &mut Pixmap, ax: &Axes, s: &Series) {
     let mut pb = PathBuilder::new();
-    for (k, &(x, y)) in s.points.iter().filter(|p| p.1.is_finite()).enumerate() {
+    let mut pen_down = false;
+    for &(x, y) in &s.points {
+        if !(x.is_finite() && y.is_finite()) {
+            pen_down = false;
+            continue;
+        }
         let (px, py) = ax.px(x, y);
-        if k == 0 {
-            pb.move_to(px, py);
-        } else {
+        if pen_down {
             pb.line_to(px, py);
+        } else {
+            pb.move_to(px, py);
+            pen_down = true;
         }
     }
     let Some(path) = pb.finish() else { return };
@@ -353,6 +364,9 @@ fn legend(pixmap: &mut Pixmap, ax: &Axes, chart: &Chart) {
     let mut pts: Vec<(f32, f32)> = Vec::new();
     for s in &chart.series {
         for win in s.points.windows(2) {
+            if !win.iter().all(|p| p.0.is_finite() && p.1.is_finite()) {
+                continue;
+            }
             let (a, b) = (ax.px(win[0].0, win[0].1), ax.px(win[1].0, win[1].1));
             let n = if s.mark.is_line() { 8 } else { 1 };
             for i in 0..n {
@@ -452,5 +466,30 @@ mod tests {
         };
         assert!(count(PALETTE[0]) > 100);
         assert!(count(PALETTE[1]) > 20);
+    }
+
+    #[test]
+    fn a_missing_value_breaks_the_line() {
+        let nan = f64::NAN;
+        let chart = Chart {
+            series: vec![Series {
+                label: "gap".into(),
+                points: vec![(0.0, 0.0), (0.2, 0.0), (0.5, nan), (0.8, 0.0), (1.0, 0.0)],
+                mark: Mark::Line,
+                color: PALETTE[0],
+            }],
+            ..Chart::default()
+        };
+        let p = draw(&chart, 400, 300);
+        let ax_y = (TOP + (300.0 - BOTTOM)) / 2.0;
+        let line_at = |x: f32| {
+            (ax_y as u32 - 3..ax_y as u32 + 3).any(|y| {
+                let c = p.pixel(x as u32, y).unwrap();
+                [c.red(), c.green(), c.blue()] == PALETTE[0]
+            })
+        };
+        let x_at = |f: f32| LEFT + f * (400.0 - RIGHT - LEFT);
+        assert!(line_at(x_at(0.1)) && line_at(x_at(0.9)));
+        assert!(!line_at(x_at(0.5)));
     }
 }
