@@ -245,6 +245,9 @@ impl Extras {
     }
 }
 
+/// Largest sequence.png `render` draws.
+const MAX_SEQUENCE_PIXELS: f64 = 150e6;
+
 /// Most frames or particle files one run may write.
 const MAX_OUTPUTS: usize = 10_000;
 
@@ -521,6 +524,19 @@ fn render_inner(a: RenderArgs) -> Result<(), (u8, String)> {
     let width = parse_width(&a.width).map_err(bad)?;
     let max_time = 10.0 * case.spec.time.end;
     let times = parse_times(&a.times, max_time).map_err(bad)?;
+    // sequence.png holds every frame: keep it to an image a viewer can open.
+    let tank = &case.spec.tank;
+    let aspect = tank.height / tank.width;
+    let pixels = times.len() as f64 * (width as f64).powi(2) * aspect;
+    if pixels > MAX_SEQUENCE_PIXELS {
+        return Err(bad(format!(
+            "{} frames at --width {width} would make a sequence.png of about {:.0} megapixels \
+             (limit {:.0}); ask for fewer times or a smaller width",
+            times.len(),
+            pixels / 1e6,
+            MAX_SEQUENCE_PIXELS / 1e6
+        )));
+    }
     let last = times.last().copied().unwrap_or(0.0);
     // At least one probe interval, so that `--times 0` still runs and charts something.
     let until = a

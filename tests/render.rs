@@ -298,6 +298,10 @@ fn bad_render_arguments_are_one_line_errors() {
         (vec!["--times", "nan"], "NaN"),
         (vec!["--width", "-5"], "-5"),
         (vec!["--width", "wide"], "wide"),
+        (
+            vec!["--width", "8000", "--times", "0.1,0.2,0.3"],
+            "megapixels",
+        ),
         (vec!["--until", "0.1"], "--until"),
         (vec!["--dx", "-1"], "dx"),
     ] {

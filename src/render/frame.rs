@@ -31,8 +31,8 @@ pub struct FrameStyle {
 
 /// Narrowest image that leaves room for the scene and the colour bar.
 pub const MIN_WIDTH: u32 = 320;
-/// Widest image accepted (a 16k-pixel-wide PNG is already unwieldy).
-pub const MAX_WIDTH: u32 = 16384;
+/// Widest image accepted (wider PNGs are unwieldy and slow to encode).
+pub const MAX_WIDTH: u32 = 8192;
 
 /// Where a scene (the tank and its walls) lands in the image: pixel = origin + scale·(world −
 /// world_min), y pointing down.
