@@ -497,3 +497,13 @@ fn sloshing_chart_has_linear_theory() {
         "the forced tank sloshes"
     );
 }
+
+#[test]
+fn still_water_is_compared_with_a_flat_surface() {
+    let case = case("still_water", 0.02);
+    let s = series(&[("y1", |_| 0.12), ("y2", |_| 0.12)]);
+    let figs = sphlab::render::figures::figures(&case, &s);
+    assert_eq!(figs.len(), 1);
+    let theory = &figs[0].chart.series[1];
+    assert!(theory.points.iter().all(|p| p.1 == 0.0));
+}

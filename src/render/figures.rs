@@ -3,14 +3,14 @@
 //!
 //! - `front.png`: surge front z/L against T = t·sqrt(2g/L) (dam breaks, probe `front`);
 //! - `heights.png`: water heights h/(2L) at the walls (probes `height_left`, `height_right`);
-//! - `elevations.png`: free-surface elevations y − H near the walls of a sloshing tank (probes
-//!   `y1`, `y2`) with the linear-theory curve of [`LinearSloshing`].
+//! - `elevations.png`: free-surface elevations y − H near the walls of a tank (probes `y1`,
+//!   `y2`) with the linear-theory curve of [`LinearSloshing`] for its motion (none: flat).
 
 use super::chart::{Chart, Mark, PALETTE, Series};
 use crate::case::Case;
 use crate::run::ProbeSeries;
 use crate::theory::experiments::G;
-use crate::theory::sloshing::LinearSloshing;
+use crate::theory::sloshing::{LinearSloshing, SineSum};
 
 /// A chart and the file it goes to.
 pub struct Figure {
@@ -146,7 +146,8 @@ fn heights(case: &Case, series: &ProbeSeries) -> Option<Figure> {
 }
 
 fn elevations(case: &Case, series: &ProbeSeries) -> Option<Figure> {
-    let motion = case.tank_motion()?;
+    // A tank at rest (still_water) has the trivial linear solution: a flat surface.
+    let motion = case.tank_motion().unwrap_or(SineSum { terms: Vec::new() });
     let depth = case
         .spec
         .fluid_blocks
