@@ -213,6 +213,13 @@ impl Extras {
                 ));
             }
         }
+        if let Some(v) = frames_every
+            && v < 0.001
+        {
+            return Err(format!(
+                "--frames-every must be at least 0.001 s (frame names carry milliseconds), got {v}"
+            ));
+        }
         Ok(Self {
             frames_every,
             vtk_every,
@@ -285,6 +292,16 @@ fn parse_times(arg: &str, max: f64) -> Result<Vec<f64>, String> {
     }
     times.sort_by(f64::total_cmp);
     times.dedup();
+    for pair in times.windows(2) {
+        if render::frame_file_name(pair[0]) == render::frame_file_name(pair[1]) {
+            return Err(format!(
+                "--times {} and {} would both be drawn to {}: keep times at least 1 ms apart",
+                pair[0],
+                pair[1],
+                render::frame_file_name(pair[0])
+            ));
+        }
+    }
     Ok(times)
 }
 

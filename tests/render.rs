@@ -298,6 +298,7 @@ fn bad_render_arguments_are_one_line_errors() {
         (vec!["--times", "nan"], "NaN"),
         (vec!["--width", "-5"], "-5"),
         (vec!["--width", "wide"], "wide"),
+        (vec!["--times", "0.2001,0.2004"], "1 ms"),
         (
             vec!["--width", "8000", "--times", "0.1,0.2,0.3"],
             "megapixels",
@@ -328,6 +329,14 @@ fn bad_render_arguments_are_one_line_errors() {
             "heat",
         ],
         vec!["run", "still_water", "--frames-every", "1e-9"],
+        vec![
+            "run",
+            "still_water",
+            "--frames-every",
+            "0.0005",
+            "--until",
+            "0.01",
+        ],
         vec!["run", "still_water", "--until", "0.1", "--vtk-every", "5"],
         vec![
             "run",
