@@ -1,13 +1,15 @@
 //! sphlab: 2D weakly-compressible SPH for free-surface flows.
 //!
 //! The data flows one way: a [`case`] file becomes particles, the [`sph`] solver advances them,
-//! [`probes`] measure them, [`output`] writes them. [`theory`] holds the independent references
+//! [`probes`] measure them, [`output`] writes them and [`render`] draws them from
+//! [`snapshot`] copies. [`theory`] holds the independent references
 //! (linear sloshing, experimental datasets) that results are compared with.
 
 pub mod case;
 pub mod health;
 pub mod output;
 pub mod probes;
+pub mod render;
 pub mod run;
 pub mod snapshot;
 pub mod sph;

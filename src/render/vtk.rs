@@ -1,0 +1,109 @@
+//! Particle files for ParaView: one VTK XML PolyData file (`.vtp`, ASCII) per instant with the
+//! fluid particles as vertices carrying velocity, pressure and density, and a `.pvd` collection
+//! that indexes them by time, and the wall particles once in `walls.vtp`. Values are written
+//! with round-trip precision.
+
+use crate::snapshot::{Scene, Snapshot};
+use glam::DVec2;
+use std::fmt::Write as _;
+
+/// The `.vtp` text of a snapshot's fluid particles (z = 0).
+pub fn vtp(snap: &Snapshot) -> String {
+    let vel: Vec<f64> = snap.vel.iter().flat_map(|v| [v.x, v.y, 0.0]).collect();
+    points_vtp(
+        Some(snap.t),
+        &snap.pos,
+        &[
+            ("velocity", 3, &vel),
+            ("pressure", 1, &snap.pressure),
+            ("density", 1, &snap.density),
+        ],
+    )
+}
+
+/// The `.vtp` text of the wall particles, which do not move in the tank's frame.
+pub fn walls_vtp(scene: &Scene) -> String {
+    points_vtp(None, &scene.wall_pos, &[])
+}
+
+/// Points as vertices with per-point arrays (name, components, values).
+fn points_vtp(t: Option<f64>, pos: &[DVec2], arrays: &[(&str, usize, &[f64])]) -> String {
+    let n = pos.len();
+    let mut s = String::with_capacity(120 * n + 1024);
+    s.push_str("<?xml version=\"1.0\"?>\n");
+    s.push_str(
+        "<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n<PolyData>\n",
+    );
+    writeln!(
+        s,
+        "<Piece NumberOfPoints=\"{n}\" NumberOfVerts=\"{n}\" NumberOfLines=\"0\" \
+         NumberOfStrips=\"0\" NumberOfPolys=\"0\">"
+    )
+    .unwrap();
+    if let Some(t) = t {
+        writeln!(
+            s,
+            "<FieldData>\n<DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" \
+             format=\"ascii\">{t}</DataArray>\n</FieldData>"
+        )
+        .unwrap();
+    }
+    if !arrays.is_empty() {
+        s.push_str("<PointData Scalars=\"pressure\" Vectors=\"velocity\">\n");
+        for &(name, components, values) in arrays {
+            array(&mut s, name, components, values.iter().copied());
+        }
+        s.push_str("</PointData>\n");
+    }
+    s.push_str("<Points>\n");
+    array(
+        &mut s,
+        "position",
+        3,
+        pos.iter().flat_map(|p| [p.x, p.y, 0.0]),
+    );
+    s.push_str("</Points>\n<Verts>\n");
+    s.push_str("<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
+    lines(&mut s, 0..n);
+    s.push_str("</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
+    lines(&mut s, 1..=n);
+    s.push_str("</DataArray>\n</Verts>\n</Piece>\n</PolyData>\n</VTKFile>\n");
+    s
+}
+
+fn array(s: &mut String, name: &str, components: usize, values: impl Iterator<Item = f64>) {
+    writeln!(
+        s,
+        "<DataArray type=\"Float64\" Name=\"{name}\" NumberOfComponents=\"{components}\" \
+         format=\"ascii\">"
+    )
+    .unwrap();
+    for (k, v) in values.enumerate() {
+        let sep = if (k + 1) % components == 0 { '\n' } else { ' ' };
+        write!(s, "{v}{sep}").unwrap();
+    }
+    s.push_str("</DataArray>\n");
+}
+
+fn lines(s: &mut String, values: impl Iterator<Item = usize>) {
+    for v in values {
+        writeln!(s, "{v}").unwrap();
+    }
+}
+
+/// The `.pvd` collection: (time, file name relative to the .pvd) for every instant.
+pub fn pvd(entries: &[(f64, String)]) -> String {
+    let mut s = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" \
+         byte_order=\"LittleEndian\">\n<Collection>\n",
+    );
+    for (t, file) in entries {
+        writeln!(
+            s,
+            "<DataSet timestep=\"{t}\" group=\"\" part=\"0\" file=\"{file}\"/>"
+        )
+        .unwrap();
+    }
+    s.push_str("</Collection>\n</VTKFile>\n");
+    s
+}
