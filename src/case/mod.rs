@@ -84,6 +84,32 @@ impl Case {
         Ok(self)
     }
 
+    /// The same case with one declared effect switched off (a name from [`Case::effect_names`]),
+    /// e.g. to show students what density diffusion or artificial viscosity does. Errors if the
+    /// name is unknown or the case would be invalid without it (pressure is required).
+    pub fn without_effect(&self, name: &str) -> Result<Self, CaseError> {
+        let mut case = self.clone();
+        let e = &mut case.spec.effects;
+        let removed = match name {
+            "gravity" => e.gravity.take().is_some(),
+            "pressure" => e.pressure.take().is_some(),
+            "artificial_viscosity" => e.artificial_viscosity.take().is_some(),
+            "laminar_viscosity" => e.laminar_viscosity.take().is_some(),
+            "density_diffusion" => e.density_diffusion.take().is_some(),
+            "tank_motion" => e.tank_motion.take().is_some(),
+            _ => false,
+        };
+        if !removed {
+            return Err(CaseError {
+                file: self.path.clone(),
+                field: format!("effects.{name}"),
+                message: "is not declared by this case".to_string(),
+            });
+        }
+        case.validate()?;
+        Ok(case)
+    }
+
     pub fn name(&self) -> &str {
         &self.spec.name
     }
@@ -413,4 +439,24 @@ fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Case;
+    use std::path::Path;
+
+    #[test]
+    fn without_effect_removes_only_that_effect() {
+        let case = Case::load(Path::new("cases/dam_break.toml")).unwrap();
+        let plain = case.without_effect("density_diffusion").unwrap();
+        assert!(!plain.effect_names().contains(&"density_diffusion"));
+        assert_eq!(plain.effect_names().len(), case.effect_names().len() - 1);
+        assert!(plain.without_effect("density_diffusion").is_err());
+        assert!(
+            case.without_effect("pressure").is_err(),
+            "pressure is required"
+        );
+        assert!(case.without_effect("no_such_effect").is_err());
+    }
 }
