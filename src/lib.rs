@@ -2,7 +2,8 @@
 //!
 //! The data flows one way: a [`case`] file becomes particles, the [`sph`] solver advances them,
 //! [`probes`] measure them, [`output`] writes them. [`theory`] holds the independent references
-//! (linear sloshing, experimental datasets) that results are compared with.
+//! (linear sloshing, experimental datasets) that results are compared with. [`tui`] is the
+//! terminal explorer that `sphlab` opens without arguments.
 
 pub mod case;
 pub mod output;
@@ -11,3 +12,4 @@ pub mod run;
 pub mod snapshot;
 pub mod sph;
 pub mod theory;
+pub mod tui;

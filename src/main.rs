@@ -16,11 +16,13 @@ use std::time::Instant;
                   and compares them with experiments.\n\n\
                   A case file (cases/*.toml) declares the geometry, the resolution, the physical \
                   effects to simulate and the probes to record. Start with:\n\n  \
+                  sphlab            (the terminal explorer)\n  \
                   sphlab cases\n  sphlab run cases/dam_break.toml"
 )]
 struct Cli {
+    /// Without a subcommand, sphlab opens the terminal explorer (`sphlab tui`).
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Subcommand)]
@@ -42,6 +44,11 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
+    /// Explore the cases in the terminal: particles, probes against experiments, live controls.
+    Tui {
+        /// Case to load at start: a file, or the name of a case in ./cases.
+        case: Option<String>,
+    },
     /// List the cases in a folder with their one-line descriptions.
     Cases {
         /// Folder of case files.
@@ -55,7 +62,8 @@ const BAD_INPUT: u8 = 2;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.command {
+    match cli.command.unwrap_or(Command::Tui { case: None }) {
+        Command::Tui { case } => tui(case.as_deref()),
         Command::Run {
             case,
             dx,
@@ -173,6 +181,26 @@ fn run(
         out.display()
     );
     ExitCode::SUCCESS
+}
+
+fn tui(case: Option<&str>) -> ExitCode {
+    use std::io::IsTerminal;
+    if !std::io::stdout().is_terminal() {
+        return fail(
+            BAD_INPUT,
+            "the explorer needs a terminal; use `sphlab run CASE` for headless runs",
+        );
+    }
+    let initial = case.map(resolve_case);
+    if let Some(p) = &initial
+        && !p.exists()
+    {
+        return fail(BAD_INPUT, &format!("{}: no such case file", p.display()));
+    }
+    match sphlab::tui::run(Path::new("cases"), initial) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => fail(1, &e),
+    }
 }
 
 fn list_cases(dir: &Path) -> ExitCode {

@@ -1,0 +1,676 @@
+//! The explorer's state and its update logic: keys in, worker commands out, worker results
+//! merged in. Nothing here touches a terminal or a thread, so all of it is testable directly.
+
+use super::colour::ColourMode;
+use super::worker::{Command, Outbox, RunState};
+use crate::case::Case;
+use crate::case::schema::ProbeKind;
+use crate::snapshot::Snapshot;
+use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Particle counts the explorer refuses to go beyond with `+`: a terminal cannot show more, and
+/// a step would no longer fit between two key presses on a laptop.
+pub const MAX_FLUID_PARTICLES: f64 = 60_000.0;
+/// Fewest particles across the thinnest fluid block that `-` allows.
+pub const MIN_PARTICLES_ACROSS: f64 = 6.0;
+/// `+` and `-` multiply the particle count by 2 (dx by 1/√2) or divide it by 2.
+pub const REFINE: f64 = std::f64::consts::SQRT_2;
+
+/// Playback speeds in simulated seconds per wall-clock second; None: as fast as possible.
+pub const SPEEDS: [Option<f64>; 9] = [
+    Some(1.0 / 64.0),
+    Some(1.0 / 32.0),
+    Some(1.0 / 16.0),
+    Some(1.0 / 8.0),
+    Some(0.25),
+    Some(0.5),
+    Some(1.0),
+    Some(2.0),
+    None,
+];
+
+/// A file in the cases folder.
+#[derive(Clone, Debug)]
+pub struct CaseEntry {
+    pub path: PathBuf,
+    pub name: String,
+    /// The one-line description, or why the file does not load.
+    pub description: String,
+    pub broken: bool,
+}
+
+impl CaseEntry {
+    pub fn read(path: &Path) -> Self {
+        match Case::load(path) {
+            Ok(c) => Self {
+                path: path.to_path_buf(),
+                name: c.name().to_string(),
+                description: c.spec.description.clone(),
+                broken: false,
+            },
+            Err(e) => Self {
+                path: path.to_path_buf(),
+                name: path
+                    .file_stem()
+                    .map_or_else(String::new, |s| s.to_string_lossy().into_owned()),
+                description: format!("does not load: {}", e.message),
+                broken: true,
+            },
+        }
+    }
+}
+
+/// Every `*.toml` in `dir`, sorted by file name.
+pub fn list_cases(dir: &Path) -> Vec<CaseEntry> {
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map(|d| {
+            d.filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+                .collect()
+        })
+        .unwrap_or_default();
+    paths.sort();
+    paths.iter().map(|p| CaseEntry::read(p)).collect()
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ColourField {
+    Speed,
+    Pressure,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Overlay {
+    None,
+    Help,
+    Info,
+}
+
+/// Effects the user may switch off and on (`e`, `v`); the others define the case.
+pub const OPTIONAL_EFFECTS: [(&str, char); 2] =
+    [("density_diffusion", 'e'), ("artificial_viscosity", 'v')];
+
+/// The case being explored: as loaded (at the chosen dx) and as run (minus switched-off effects).
+#[derive(Clone, Debug)]
+pub struct Loaded {
+    pub base: Case,
+    pub case: Case,
+    pub disabled: Vec<&'static str>,
+}
+
+/// Probe samples of the current run.
+#[derive(Clone, Debug, Default)]
+pub struct Series {
+    pub times: Vec<f64>,
+    pub values: Vec<Vec<f64>>,
+}
+
+pub struct App {
+    pub entries: Vec<CaseEntry>,
+    pub selected: usize,
+    pub loaded: Option<Loaded>,
+    pub snapshot: Option<Snapshot>,
+    pub series: Series,
+    pub state: RunState,
+    pub error: Option<String>,
+    pub steps_per_second: f64,
+    pub wall_per_sim: f64,
+    pub field: ColourField,
+    pub colours: ColourMode,
+    /// Index into [`SPEEDS`].
+    pub speed: usize,
+    pub overlay: Overlay,
+    /// Which group of probes the graph shows (`g`): see [`App::graph_groups`].
+    pub graph_group: usize,
+    /// The last thing the explorer has to tell the user.
+    pub message: Option<String>,
+    pub quit: bool,
+    /// A command in flight: its sequence number, when its key was pressed, and the key.
+    pub pending: Option<(u64, Instant, String)>,
+}
+
+impl App {
+    pub fn new(entries: Vec<CaseEntry>, colours: ColourMode) -> Self {
+        Self {
+            entries,
+            selected: 0,
+            loaded: None,
+            snapshot: None,
+            series: Series::default(),
+            state: RunState::Idle,
+            error: None,
+            steps_per_second: 0.0,
+            wall_per_sim: 0.0,
+            field: ColourField::Speed,
+            colours,
+            speed: SPEEDS.len() - 1,
+            overlay: Overlay::None,
+            graph_group: 0,
+            message: None,
+            quit: false,
+            pending: None,
+        }
+    }
+
+    /// Handles one key; returns the command for the solver, if any.
+    pub fn on_key(&mut self, key: KeyEvent) -> Option<Command> {
+        if key.kind == KeyEventKind::Release {
+            return None;
+        }
+        let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
+        if ctrl && matches!(key.code, KeyCode::Char('c') | KeyCode::Char('q')) {
+            self.quit = true;
+            return None;
+        }
+        // An overlay takes the keys that would close it, and lets the others through.
+        if self.overlay != Overlay::None && matches!(key.code, KeyCode::Esc | KeyCode::Char('q')) {
+            self.overlay = Overlay::None;
+            return None;
+        }
+        match key.code {
+            KeyCode::Char('q') | KeyCode::Esc => {
+                self.quit = true;
+                None
+            }
+            KeyCode::Char('?') | KeyCode::Char('h') | KeyCode::F(1) => {
+                self.toggle_overlay(Overlay::Help);
+                None
+            }
+            KeyCode::Char('i') => {
+                self.toggle_overlay(Overlay::Info);
+                None
+            }
+            KeyCode::Up | KeyCode::Char('k') => {
+                self.selected = self.selected.saturating_sub(1);
+                None
+            }
+            KeyCode::Down | KeyCode::Char('j') => {
+                if self.selected + 1 < self.entries.len() {
+                    self.selected += 1;
+                }
+                None
+            }
+            KeyCode::Enter => self.load_selected(),
+            KeyCode::Char(' ') => match self.state {
+                RunState::Running => Some(Command::Pause),
+                RunState::Paused => Some(Command::Resume),
+                RunState::Failed => {
+                    self.say("the run failed: r restarts it, + refines it");
+                    None
+                }
+                _ => self.nothing_loaded(),
+            },
+            KeyCode::Char('.') | KeyCode::Right => match self.state {
+                RunState::Paused => Some(Command::Step),
+                RunState::Running => {
+                    self.say("Space pauses; then . or → advances one step");
+                    None
+                }
+                _ => self.nothing_loaded(),
+            },
+            KeyCode::Char('+') | KeyCode::Char('=') => self.change_dx(1.0 / REFINE),
+            KeyCode::Char('-') | KeyCode::Char('_') => self.change_dx(REFINE),
+            KeyCode::Char('r') => {
+                let loaded = self.loaded.clone()?;
+                self.say(format!("restarting {}", loaded.case.name()));
+                self.start(loaded)
+            }
+            KeyCode::Char('c') => {
+                self.field = match self.field {
+                    ColourField::Speed => ColourField::Pressure,
+                    ColourField::Pressure => ColourField::Speed,
+                };
+                None
+            }
+            KeyCode::Char('g') => {
+                let n = self.graph_groups().len().max(1);
+                self.graph_group = (self.graph_group + 1) % n;
+                None
+            }
+            KeyCode::Char(c) if OPTIONAL_EFFECTS.iter().any(|e| e.1 == c) => {
+                let name = OPTIONAL_EFFECTS.iter().find(|e| e.1 == c).map(|e| e.0)?;
+                self.toggle_effect(name)
+            }
+            KeyCode::Char('[') => {
+                self.speed = self.speed.saturating_sub(1);
+                self.say(format!("playback: {}", speed_label(SPEEDS[self.speed])));
+                Some(Command::Speed(SPEEDS[self.speed]))
+            }
+            KeyCode::Char(']') => {
+                self.speed = (self.speed + 1).min(SPEEDS.len() - 1);
+                self.say(format!("playback: {}", speed_label(SPEEDS[self.speed])));
+                Some(Command::Speed(SPEEDS[self.speed]))
+            }
+            KeyCode::Char('p') => {
+                match export_png(self.snapshot.as_ref()) {
+                    Ok(path) => self.say(format!("saved {}", path.display())),
+                    Err(e) => self.say(e),
+                }
+                None
+            }
+            _ => None,
+        }
+    }
+
+    /// Merges what the worker published.
+    pub fn on_update(&mut self, out: Outbox) {
+        if out.reset {
+            self.series = Series::default();
+            self.snapshot = None;
+        }
+        for (t, v) in out.samples {
+            self.series.times.push(t);
+            self.series.values.push(v);
+        }
+        if let Some(s) = out.snapshot {
+            self.snapshot = Some(s);
+        }
+        if out.state == RunState::Failed && self.state != RunState::Failed {
+            self.overlay = Overlay::None;
+        }
+        self.state = out.state;
+        self.error = out.error;
+        self.steps_per_second = out.steps_per_second;
+        self.wall_per_sim = out.wall_per_sim;
+    }
+
+    /// The key that caused a command; called once the command is sent.
+    pub fn sent(&mut self, seq: u64, key: &str, at: Instant) {
+        self.pending = Some((seq, at, key.to_string()));
+    }
+
+    /// Loads the selected case file at its own resolution.
+    pub fn load_selected(&mut self) -> Option<Command> {
+        let entry = self.entries.get(self.selected)?;
+        match Case::load(&entry.path) {
+            Ok(case) => {
+                self.graph_group = 0;
+                self.say(format!(
+                    "{}: dx = {} → {} fluid particles",
+                    case.name(),
+                    format_dx(case.dx()),
+                    fluid_particles(&case)
+                ));
+                self.start(Loaded {
+                    base: case.clone(),
+                    case,
+                    disabled: Vec::new(),
+                })
+            }
+            Err(e) => {
+                self.say(e.to_string());
+                None
+            }
+        }
+    }
+
+    fn start(&mut self, loaded: Loaded) -> Option<Command> {
+        let case = Box::new(loaded.case.clone());
+        self.loaded = Some(loaded);
+        self.state = RunState::Loading;
+        self.error = None;
+        self.series = Series::default();
+        Some(Command::Load {
+            case,
+            paused: false,
+        })
+    }
+
+    fn change_dx(&mut self, factor: f64) -> Option<Command> {
+        let Some(loaded) = self.loaded.clone() else {
+            return self.nothing_loaded();
+        };
+        let dx = loaded.base.dx() * factor;
+        let particles = estimate_fluid_particles(&loaded.base, dx);
+        let thinnest = loaded
+            .base
+            .spec
+            .fluid_blocks
+            .iter()
+            .map(|b| (b.x[1] - b.x[0]).min(b.y[1] - b.y[0]))
+            .fold(f64::INFINITY, f64::min);
+        if particles > MAX_FLUID_PARTICLES {
+            self.say(format!(
+                "dx = {} would need ~{:.0} fluid particles, more than the explorer's limit of \
+                 {:.0}; use `sphlab run --dx` for that",
+                format_dx(dx),
+                particles,
+                MAX_FLUID_PARTICLES
+            ));
+            return None;
+        }
+        if thinnest / dx < MIN_PARTICLES_ACROSS {
+            self.say(format!(
+                "dx = {} would leave fewer than {MIN_PARTICLES_ACROSS} particles across the water",
+                format_dx(dx)
+            ));
+            return None;
+        }
+        let apply = |c: &Case| c.clone().with_dx(dx);
+        let rebuilt = apply(&loaded.base).and_then(|base| {
+            let mut case = base.clone();
+            for name in &loaded.disabled {
+                case = case.without_effect(name)?;
+            }
+            Ok((base, case))
+        });
+        match rebuilt {
+            Ok((base, case)) => {
+                self.say(format!(
+                    "dx = {} → {} fluid particles (restarting)",
+                    format_dx(dx),
+                    fluid_particles(&case)
+                ));
+                self.start(Loaded {
+                    base,
+                    case,
+                    disabled: loaded.disabled,
+                })
+            }
+            Err(e) => {
+                self.say(format!("dx = {}: {}", format_dx(dx), e.message));
+                None
+            }
+        }
+    }
+
+    fn toggle_effect(&mut self, name: &'static str) -> Option<Command> {
+        let Some(mut loaded) = self.loaded.clone() else {
+            return self.nothing_loaded();
+        };
+        if !loaded.base.effect_names().contains(&name) {
+            self.say(format!(
+                "{} declares no {}",
+                loaded.base.name(),
+                effect_label(name)
+            ));
+            return None;
+        }
+        let now_off = if let Some(k) = loaded.disabled.iter().position(|d| *d == name) {
+            loaded.disabled.remove(k);
+            false
+        } else {
+            loaded.disabled.push(name);
+            true
+        };
+        let mut case = loaded.base.clone();
+        for n in &loaded.disabled {
+            match case.without_effect(n) {
+                Ok(c) => case = c,
+                Err(e) => {
+                    self.say(e.to_string());
+                    return None;
+                }
+            }
+        }
+        loaded.case = case;
+        self.say(format!(
+            "{} {} (restarting)",
+            effect_label(name),
+            if now_off { "off" } else { "on" }
+        ));
+        self.start(loaded)
+    }
+
+    fn toggle_overlay(&mut self, o: Overlay) {
+        self.overlay = if self.overlay == o { Overlay::None } else { o };
+    }
+
+    fn nothing_loaded(&mut self) -> Option<Command> {
+        if self.loaded.is_none() {
+            self.say("no case loaded: pick one with ↑/↓ and press Enter");
+        }
+        None
+    }
+
+    pub fn say(&mut self, m: impl Into<String>) {
+        self.message = Some(m.into());
+    }
+
+    /// Groups of probes sharing a unit, for one graph each: all lengths together, then each
+    /// pressure probe on its own. Indices into the case's probes.
+    pub fn graph_groups(&self) -> Vec<Vec<usize>> {
+        let Some(l) = &self.loaded else {
+            return Vec::new();
+        };
+        let probes = &l.case.spec.probes;
+        let mut groups = Vec::new();
+        let lengths: Vec<usize> = (0..probes.len())
+            .filter(|&k| probes[k].kind != ProbeKind::Pressure)
+            .collect();
+        if !lengths.is_empty() {
+            groups.push(lengths);
+        }
+        for (k, p) in probes.iter().enumerate() {
+            if p.kind == ProbeKind::Pressure {
+                groups.push(vec![k]);
+            }
+        }
+        groups
+    }
+
+    /// The command whose effect the user is waiting for has been carried out by the worker:
+    /// returns its key and how long ago it was pressed.
+    pub fn acknowledged(&mut self, ack: u64) -> Option<(String, std::time::Duration)> {
+        let seq = self.pending.as_ref()?.0;
+        if ack < seq {
+            return None;
+        }
+        let (_, at, key) = self.pending.take()?;
+        Some((key, at.elapsed()))
+    }
+}
+
+/// The hook for `p`. The PNG renderer is being written separately; when it lands, render the
+/// snapshot here and return the file written.
+pub fn export_png(_snapshot: Option<&Snapshot>) -> Result<PathBuf, String> {
+    Err("PNG export not available yet".to_string())
+}
+
+pub fn speed_label(s: Option<f64>) -> String {
+    match s {
+        None => "max".to_string(),
+        Some(x) if x >= 1.0 => format!("{x}× real time"),
+        Some(x) => format!("1/{:.0}× real time", 1.0 / x),
+    }
+}
+
+pub fn effect_label(name: &str) -> &'static str {
+    match name {
+        "gravity" => "gravity",
+        "pressure" => "pressure",
+        "artificial_viscosity" => "artificial viscosity",
+        "laminar_viscosity" => "laminar viscosity",
+        "density_diffusion" => "density diffusion",
+        "tank_motion" => "tank motion",
+        _ => "unknown effect",
+    }
+}
+
+pub fn format_dx(dx: f64) -> String {
+    if dx < 0.1 {
+        format!("{:.3} mm", dx * 1e3)
+    } else {
+        format!("{dx:.3} m")
+    }
+}
+
+/// Fluid particles the case's blocks hold at dx (ignores overlaps and obstacles).
+pub fn estimate_fluid_particles(case: &Case, dx: f64) -> f64 {
+    case.spec
+        .fluid_blocks
+        .iter()
+        .map(|b| ((b.x[1] - b.x[0]) / dx).round() * ((b.y[1] - b.y[0]) / dx).round())
+        .sum()
+}
+
+/// Exact count of the particles the case will set up (as the lattice in case::setup does).
+pub fn fluid_particles(case: &Case) -> usize {
+    estimate_fluid_particles(case, case.dx()) as usize
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crossterm::event::KeyEvent;
+
+    fn key(c: KeyCode) -> KeyEvent {
+        KeyEvent::new(c, KeyModifiers::NONE)
+    }
+
+    fn app() -> App {
+        App::new(list_cases(Path::new("cases")), ColourMode::TrueColour)
+    }
+
+    fn select(app: &mut App, name: &str) {
+        app.selected = app.entries.iter().position(|e| e.name == name).unwrap();
+    }
+
+    #[test]
+    fn lists_every_case_with_its_description() {
+        let a = app();
+        let names: Vec<&str> = a.entries.iter().map(|e| e.name.as_str()).collect();
+        assert_eq!(
+            names,
+            ["dam_break", "dam_break_obstacle", "sloshing", "still_water"]
+        );
+        assert!(a.entries[0].description.starts_with("Koshizuka & Oka"));
+    }
+
+    #[test]
+    fn navigation_and_load() {
+        let mut a = app();
+        a.on_key(key(KeyCode::Up));
+        assert_eq!(a.selected, 0);
+        a.on_key(key(KeyCode::Char('j')));
+        a.on_key(key(KeyCode::Down));
+        assert_eq!(a.selected, 2);
+        for _ in 0..10 {
+            a.on_key(key(KeyCode::Down));
+        }
+        assert_eq!(a.selected, 3);
+        a.on_key(key(KeyCode::Char('k')));
+        let cmd = a.on_key(key(KeyCode::Enter));
+        match cmd {
+            Some(Command::Load { case, paused }) => {
+                assert_eq!(case.name(), "sloshing");
+                assert!(!paused);
+            }
+            other => panic!("expected a load, got {other:?}"),
+        }
+        assert_eq!(a.state, RunState::Loading);
+    }
+
+    #[test]
+    fn refine_and_coarsen_within_limits() {
+        let mut a = app();
+        select(&mut a, "dam_break");
+        a.on_key(key(KeyCode::Enter));
+        let Some(Command::Load { case, .. }) = a.on_key(key(KeyCode::Char('+'))) else {
+            panic!("+ restarts")
+        };
+        assert!((case.dx() - 0.00365 / REFINE).abs() < 1e-12);
+        assert!(a.message.as_ref().unwrap().contains("fluid particles"));
+        // Refining on and on stops at the limit with a message and no command.
+        let mut refused = false;
+        for _ in 0..20 {
+            if a.on_key(key(KeyCode::Char('+'))).is_none() {
+                refused = true;
+                break;
+            }
+        }
+        assert!(refused);
+        assert!(a.message.as_ref().unwrap().contains("limit"));
+        let n = fluid_particles(&a.loaded.as_ref().unwrap().case) as f64;
+        assert!(n <= MAX_FLUID_PARTICLES);
+        for _ in 0..30 {
+            if a.on_key(key(KeyCode::Char('-'))).is_none() {
+                break;
+            }
+        }
+        assert!(a.message.as_ref().unwrap().contains("fewer than"));
+    }
+
+    #[test]
+    fn effects_toggle_and_survive_refinement() {
+        let mut a = app();
+        select(&mut a, "dam_break");
+        a.on_key(key(KeyCode::Enter));
+        let Some(Command::Load { case, .. }) = a.on_key(key(KeyCode::Char('e'))) else {
+            panic!("e restarts")
+        };
+        assert!(!case.effect_names().contains(&"density_diffusion"));
+        let Some(Command::Load { case, .. }) = a.on_key(key(KeyCode::Char('+'))) else {
+            panic!("+ restarts")
+        };
+        assert!(!case.effect_names().contains(&"density_diffusion"));
+        let Some(Command::Load { case, .. }) = a.on_key(key(KeyCode::Char('e'))) else {
+            panic!("e restarts")
+        };
+        assert!(case.effect_names().contains(&"density_diffusion"));
+        assert!(a.message.as_ref().unwrap().contains("density diffusion on"));
+    }
+
+    #[test]
+    fn pause_step_speed_and_quit() {
+        let mut a = app();
+        assert!(a.on_key(key(KeyCode::Char(' '))).is_none());
+        assert!(a.message.as_ref().unwrap().contains("no case loaded"));
+        a.on_key(key(KeyCode::Enter));
+        a.state = RunState::Running;
+        assert!(matches!(
+            a.on_key(key(KeyCode::Char(' '))),
+            Some(Command::Pause)
+        ));
+        a.state = RunState::Paused;
+        assert!(matches!(
+            a.on_key(key(KeyCode::Char('.'))),
+            Some(Command::Step)
+        ));
+        assert!(matches!(a.on_key(key(KeyCode::Right)), Some(Command::Step)));
+        assert!(matches!(
+            a.on_key(key(KeyCode::Char(' '))),
+            Some(Command::Resume)
+        ));
+        assert!(matches!(
+            a.on_key(key(KeyCode::Char(']'))),
+            Some(Command::Speed(None))
+        ));
+        assert!(matches!(
+            a.on_key(key(KeyCode::Char('['))),
+            Some(Command::Speed(Some(x))) if x == 2.0
+        ));
+        a.on_key(key(KeyCode::Char('p')));
+        assert_eq!(a.message.as_deref(), Some("PNG export not available yet"));
+        a.on_key(key(KeyCode::Char('?')));
+        assert_eq!(a.overlay, Overlay::Help);
+        a.on_key(key(KeyCode::Esc));
+        assert_eq!(a.overlay, Overlay::None);
+        assert!(!a.quit);
+        a.on_key(KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL));
+        assert!(a.quit);
+    }
+
+    #[test]
+    fn worker_results_merge() {
+        let mut a = app();
+        a.on_update(Outbox {
+            samples: vec![(0.0, vec![1.0]), (0.1, vec![2.0])],
+            state: RunState::Running,
+            ..Outbox::default()
+        });
+        assert_eq!(a.series.times, [0.0, 0.1]);
+        a.on_update(Outbox {
+            reset: true,
+            samples: vec![(0.0, vec![3.0])],
+            state: RunState::Failed,
+            error: Some("blew up".into()),
+            ..Outbox::default()
+        });
+        assert_eq!(a.series.values, [vec![3.0]]);
+        assert_eq!(a.state, RunState::Failed);
+        assert_eq!(a.error.as_deref(), Some("blew up"));
+    }
+}

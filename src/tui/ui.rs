@@ -1,0 +1,1094 @@
+//! Drawing: a pure function of the [`App`] onto a ratatui frame.
+//!
+//! ```text
+//! ┌ Cases ───────────┐┌ dam_break · speed ─────────┐
+//! │> dam_break  …    ││                            │
+//! └──────────────────┘│      particles, walls      │
+//! ┌ Probes ──────────┐│                            │
+//! │   chart          ││                            │
+//! └──────────────────┘└────────────────────────────┘
+//!  ▶ running  t = …  dt = …  steps/s  N  dx
+//!  ρ error  cost  speed  effects
+//!  message or key hint
+//! ```
+
+use super::app::{
+    App, ColourField, OPTIONAL_EFFECTS, Overlay, SPEEDS, effect_label, format_dx, speed_label,
+};
+use super::colour::{BINS, ColourMode, DENSITY_GLYPHS};
+use super::worker::RunState;
+use crate::case::Case;
+use crate::case::schema::ProbeKind;
+use crate::snapshot::Snapshot;
+use crate::theory::experiments::G;
+use crate::theory::sloshing::LinearSloshing;
+use ratatui::Frame;
+use ratatui::buffer::Buffer;
+use ratatui::layout::{Constraint, Flex, Layout, Rect};
+use ratatui::style::{Color, Modifier, Style};
+use ratatui::symbols::Marker;
+use ratatui::text::{Line, Span, Text};
+use ratatui::widgets::canvas::{Canvas, Points};
+use ratatui::widgets::{
+    Axis, Block, Chart, Clear, Dataset, GraphType, LegendPosition, List, ListItem, ListState,
+    Paragraph, Widget, Wrap,
+};
+
+/// The smallest terminal the layout is designed for.
+pub const MIN_WIDTH: u16 = 80;
+pub const MIN_HEIGHT: u16 = 24;
+
+pub const HINT: &str =
+    "?:help ↑↓:case ⏎:load ␣:pause .:step +/-:dx r:restart c:colour i:info q:quit";
+
+pub fn draw(f: &mut Frame, app: &App) {
+    let area = f.area();
+    if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
+        too_small(f, area);
+        return;
+    }
+    let [main, status] = Layout::vertical([Constraint::Min(10), Constraint::Length(3)]).areas(area);
+    let view_width = particle_view_width(app, main);
+    let [left, right] =
+        Layout::horizontal([Constraint::Min(30), Constraint::Length(view_width)]).areas(main);
+    let list_height = (app.entries.len() as u16 + 2).clamp(3, left.height / 3);
+    let [cases, graph] =
+        Layout::vertical([Constraint::Length(list_height), Constraint::Min(5)]).areas(left);
+    case_list(f, app, cases);
+    graph_panel(f, app, graph);
+    particle_panel(f, app, right);
+    status_bar(f, app, status);
+    match app.overlay {
+        Overlay::Help => popup(f, area, " Keys (Esc closes) ", help_text()),
+        Overlay::Info => popup(f, area, " About this case (Esc closes) ", info_text(app)),
+        Overlay::None => {}
+    }
+}
+
+fn too_small(f: &mut Frame, area: Rect) {
+    let text = vec![
+        Line::from("Terminal too small").style(Style::new().add_modifier(Modifier::BOLD)),
+        Line::from(format!(
+            "sphlab needs {MIN_WIDTH}×{MIN_HEIGHT}; this one is {}×{}.",
+            area.width, area.height
+        )),
+        Line::from("Enlarge the window or reduce the font size. q quits."),
+    ];
+    let h = (text.len() as u16).min(area.height);
+    let [mid] = Layout::vertical([Constraint::Length(h)])
+        .flex(Flex::Center)
+        .areas(area);
+    f.render_widget(
+        Paragraph::new(text).wrap(Wrap { trim: true }).centered(),
+        mid,
+    );
+}
+
+/// Physical extent [x0, x1] × [y0, y1] of the tank with its walls.
+fn extent(s: &Snapshot) -> ([f64; 2], [f64; 2]) {
+    let sc = &s.scene;
+    let d = sc.wall_thickness;
+    let top = sc.domain.height + if sc.domain.roof { d } else { 0.0 };
+    ([-d, sc.domain.width + d], [-d, top])
+}
+
+/// Width for the particle view that keeps the tank's aspect in the available height
+/// (terminal cells are about twice as tall as wide), within 40–60% of the screen.
+fn particle_view_width(app: &App, main: Rect) -> u16 {
+    let aspect = match &app.snapshot {
+        Some(s) => {
+            let (x, y) = extent(s);
+            (x[1] - x[0]) / (y[1] - y[0])
+        }
+        None => 1.0,
+    };
+    let ideal = (2.0 * aspect * (main.height.saturating_sub(2)) as f64).ceil() as u16 + 2;
+    ideal.clamp(main.width * 2 / 5, main.width * 3 / 5)
+}
+
+fn case_list(f: &mut Frame, app: &App, area: Rect) {
+    let loaded = app.loaded.as_ref().map(|l| l.base.path.clone());
+    let items: Vec<ListItem> = app
+        .entries
+        .iter()
+        .map(|e| {
+            let mark = if loaded.as_ref() == Some(&e.path) {
+                "● "
+            } else {
+                "  "
+            };
+            let desc_style = if e.broken {
+                Style::new().fg(Color::Red)
+            } else {
+                Style::new().add_modifier(Modifier::DIM)
+            };
+            ListItem::new(Line::from(vec![
+                Span::raw(mark),
+                Span::styled(e.name.clone(), Style::new().add_modifier(Modifier::BOLD)),
+                Span::raw("  "),
+                Span::styled(e.description.clone(), desc_style),
+            ]))
+        })
+        .collect();
+    let list = List::new(items)
+        .block(Block::bordered().title(" Cases (↑↓ Enter) "))
+        .highlight_style(Style::new().add_modifier(Modifier::REVERSED))
+        .highlight_symbol(">");
+    let mut state = ListState::default().with_selected(Some(app.selected));
+    f.render_stateful_widget(list, area, &mut state);
+}
+
+/// What the colours mean: the field, its scale and unit.
+struct FieldScale {
+    label: &'static str,
+    max: f64,
+    unit: &'static str,
+}
+
+fn field_scale(app: &App, case: &Case) -> FieldScale {
+    match app.field {
+        ColourField::Speed => FieldScale {
+            label: "speed",
+            max: case.spec.fluid.max_speed,
+            unit: "m/s",
+        },
+        ColourField::Pressure => {
+            let column = case
+                .spec
+                .fluid_blocks
+                .iter()
+                .map(|b| b.y[1] - b.y[0])
+                .fold(0.0, f64::max);
+            let hydro = case.spec.fluid.density * case.gravity() * column;
+            FieldScale {
+                label: "pressure",
+                max: if hydro > 0.0 { hydro } else { 1000.0 },
+                unit: "Pa",
+            }
+        }
+    }
+}
+
+fn field_values(app: &App, s: &Snapshot, scale: f64) -> Vec<f64> {
+    match app.field {
+        ColourField::Speed => s.vel.iter().map(|v| v.length() / scale).collect(),
+        ColourField::Pressure => s.pressure.iter().map(|p| p / scale).collect(),
+    }
+}
+
+fn particle_panel(f: &mut Frame, app: &App, area: Rect) {
+    let (Some(s), Some(loaded)) = (&app.snapshot, &app.loaded) else {
+        let text = match app.state {
+            RunState::Loading => "setting up particles…".to_string(),
+            _ => "Pick a case on the left with ↑/↓ (or j/k) and press Enter.\n\n\
+                  ? lists the keys, i explains the case."
+                .to_string(),
+        };
+        f.render_widget(
+            Paragraph::new(text)
+                .wrap(Wrap { trim: true })
+                .block(Block::bordered().title(" Particles ")),
+            area,
+        );
+        if let Some(e) = &app.error {
+            error_box(f, area, e);
+        }
+        return;
+    };
+    let scale = field_scale(app, &loaded.case);
+    let title = format!(
+        " {} · {} (c) · step {} ",
+        s.scene.case_name, scale.label, s.steps
+    );
+    let block = Block::bordered().title(title);
+    let inner = block.inner(area);
+    f.render_widget(block, area);
+    if inner.height < 3 || inner.width < 4 {
+        return;
+    }
+    let [view, legend] = Layout::vertical([Constraint::Min(1), Constraint::Length(1)]).areas(inner);
+    let (ex, ey) = extent(s);
+    // Metres per cell column; a row is two columns tall.
+    let m = ((ex[1] - ex[0]) / view.width as f64).max((ey[1] - ey[0]) / (2.0 * view.height as f64));
+    let w = (((ex[1] - ex[0]) / m).round() as u16).clamp(1, view.width);
+    let h = (((ey[1] - ey[0]) / (2.0 * m)).round() as u16).clamp(1, view.height);
+    let fitted = Rect {
+        x: view.x + (view.width - w) / 2,
+        y: view.y + (view.height - h),
+        width: w,
+        height: h,
+    };
+    let x_bounds = [ex[0], ex[0] + w as f64 * m];
+    let y_bounds = [ey[0], ey[0] + 2.0 * h as f64 * m];
+    let values = field_values(app, s, scale.max);
+    if app.colours.has_colour() {
+        // A braille dot is m/2 wide and m/2 tall. Where particles lie several dots apart, each
+        // one is drawn as a patch of dots covering its dx × dx share, so water reads as water.
+        let dot = 0.5 * m;
+        let k = ((s.scene.dx / dot).ceil() as usize).clamp(1, 8);
+        let patch: Vec<(f64, f64)> = (0..k * k)
+            .map(|n| {
+                let c = 0.5 * (k as f64 - 1.0);
+                ((n % k) as f64 - c, (n / k) as f64 - c)
+            })
+            .map(|(i, j)| (i * dot, j * dot))
+            .collect();
+        let spread = |x: f64, y: f64, out: &mut Vec<(f64, f64)>| {
+            out.extend(patch.iter().map(|&(i, j)| (x + i, y + j)));
+        };
+        let mut bins: Vec<Vec<(f64, f64)>> = vec![Vec::new(); BINS];
+        for (p, v) in s.pos.iter().zip(&values) {
+            let b = ((v.clamp(0.0, 1.0) * BINS as f64) as usize).min(BINS - 1);
+            spread(p.x, p.y, &mut bins[b]);
+        }
+        let mut walls = Vec::with_capacity(s.scene.wall_pos.len() * k * k);
+        for p in &s.scene.wall_pos {
+            spread(p.x, p.y, &mut walls);
+        }
+        let colours = app.colours;
+        let canvas = Canvas::default()
+            .marker(Marker::Braille)
+            .x_bounds(x_bounds)
+            .y_bounds(y_bounds)
+            .paint(move |ctx| {
+                ctx.draw(&Points {
+                    coords: &walls,
+                    color: Color::DarkGray,
+                });
+                ctx.layer();
+                for (k, pts) in bins.iter().enumerate() {
+                    ctx.draw(&Points {
+                        coords: pts,
+                        color: colours.ramp((k as f64 + 0.5) / BINS as f64),
+                    });
+                }
+            });
+        f.render_widget(canvas, fitted);
+    } else {
+        f.render_widget(
+            GlyphView {
+                s,
+                values: &values,
+                x_bounds,
+                y_bounds,
+            },
+            fitted,
+        );
+    }
+    f.render_widget(field_legend(app.colours, &scale, legend.width), legend);
+    if let Some(e) = &app.error {
+        error_box(f, area, e);
+    }
+}
+
+/// The particle view without colour: each cell shows how high the field is in it by how much
+/// ink its glyph has; walls are shaded blocks.
+struct GlyphView<'a> {
+    s: &'a Snapshot,
+    values: &'a [f64],
+    x_bounds: [f64; 2],
+    y_bounds: [f64; 2],
+}
+
+impl Widget for GlyphView<'_> {
+    fn render(self, area: Rect, buf: &mut Buffer) {
+        let (w, h) = (area.width as usize, area.height as usize);
+        let cell = |x: f64, y: f64| -> Option<usize> {
+            let fx = (x - self.x_bounds[0]) / (self.x_bounds[1] - self.x_bounds[0]);
+            let fy = (self.y_bounds[1] - y) / (self.y_bounds[1] - self.y_bounds[0]);
+            if !(0.0..1.0).contains(&fx) || !(0.0..1.0).contains(&fy) {
+                return None;
+            }
+            Some((fy * h as f64) as usize * w + (fx * w as f64) as usize)
+        };
+        let mut wall = vec![false; w * h];
+        for p in &self.s.scene.wall_pos {
+            if let Some(k) = cell(p.x, p.y) {
+                wall[k] = true;
+            }
+        }
+        let mut sum = vec![0.0; w * h];
+        let mut count = vec![0u32; w * h];
+        for (p, v) in self.s.pos.iter().zip(self.values) {
+            if let Some(k) = cell(p.x, p.y) {
+                sum[k] += v.clamp(0.0, 1.0);
+                count[k] += 1;
+            }
+        }
+        for k in 0..w * h {
+            let ch = if count[k] > 0 {
+                let mean = sum[k] / count[k] as f64;
+                let g =
+                    ((mean * DENSITY_GLYPHS.len() as f64) as usize).min(DENSITY_GLYPHS.len() - 1);
+                DENSITY_GLYPHS[g]
+            } else if wall[k] {
+                '░'
+            } else {
+                continue;
+            };
+            let pos = (area.x + (k % w) as u16, area.y + (k / w) as u16);
+            buf[pos].set_char(ch);
+        }
+    }
+}
+
+fn field_legend<'a>(colours: ColourMode, scale: &FieldScale, width: u16) -> Line<'a> {
+    let mut spans = vec![Span::raw("0 ")];
+    if colours.has_colour() {
+        let n = (width as usize).saturating_sub(20).clamp(4, 24);
+        for k in 0..n {
+            spans.push(Span::styled(
+                "█",
+                Style::new().fg(colours.ramp((k as f64 + 0.5) / n as f64)),
+            ));
+        }
+    } else {
+        for g in DENSITY_GLYPHS {
+            spans.push(Span::raw(format!("{g} ")));
+        }
+    }
+    spans.push(Span::raw(format!(" {} {}", compact(scale.max), scale.unit)));
+    Line::from(spans).centered()
+}
+
+fn compact(x: f64) -> String {
+    if x.abs() >= 100.0 {
+        format!("{x:.0}")
+    } else if x.abs() >= 1.0 {
+        format!("{x:.2}")
+    } else {
+        format!("{x:.3}")
+    }
+}
+
+fn error_box(f: &mut Frame, area: Rect, e: &str) {
+    let w = area.width.saturating_sub(4).max(10);
+    let lines = (e.len() as u16 / w.saturating_sub(2).max(1)) + 3;
+    let [row] = Layout::vertical([Constraint::Length(lines.min(area.height))])
+        .flex(Flex::Center)
+        .areas(area);
+    let [col] = Layout::horizontal([Constraint::Length(w)])
+        .flex(Flex::Center)
+        .areas(row);
+    f.render_widget(Clear, col);
+    f.render_widget(
+        Paragraph::new(e.to_string())
+            .wrap(Wrap { trim: true })
+            .style(Style::new().fg(Color::Red))
+            .block(Block::bordered().title(" Solver stopped ")),
+        col,
+    );
+}
+
+/// How the graph shows time and lengths: nondimensional when the case's data are.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GraphUnits {
+    /// Some(L): T = t·sqrt(2g/L), lengths z/L, pressures p/(ρ g L).
+    pub length_scale: Option<f64>,
+    pub g: f64,
+    pub rho0: f64,
+}
+
+impl GraphUnits {
+    pub fn of(case: &Case) -> Self {
+        Self {
+            length_scale: case.references.iter().find_map(|r| r.length_scale),
+            g: if case.gravity() > 0.0 {
+                case.gravity()
+            } else {
+                G
+            },
+            rho0: case.spec.fluid.density,
+        }
+    }
+    pub fn time(&self, t: f64) -> f64 {
+        match self.length_scale {
+            Some(l) => t * (2.0 * self.g / l).sqrt(),
+            None => t,
+        }
+    }
+    pub fn value(&self, kind: ProbeKind, v: f64) -> f64 {
+        match (self.length_scale, kind) {
+            (Some(l), ProbeKind::Pressure) => v / (self.rho0 * self.g * l),
+            (Some(l), _) => v / l,
+            (None, _) => v,
+        }
+    }
+    fn time_title(&self) -> &'static str {
+        if self.length_scale.is_some() {
+            "T=t√(2g/L)"
+        } else {
+            "t [s]"
+        }
+    }
+    fn value_title(&self, kind: ProbeKind) -> &'static str {
+        match (self.length_scale.is_some(), kind) {
+            (true, ProbeKind::Pressure) => "p/ρgL",
+            (true, _) => "z/L",
+            (false, ProbeKind::Pressure) => "Pa",
+            (false, _) => "m",
+        }
+    }
+}
+
+fn graph_panel(f: &mut Frame, app: &App, area: Rect) {
+    let groups = app.graph_groups();
+    let (Some(loaded), Some(group)) = (&app.loaded, groups.get(app.graph_group)) else {
+        f.render_widget(
+            Paragraph::new("The probes of the case appear here as it runs.")
+                .wrap(Wrap { trim: true })
+                .block(Block::bordered().title(" Probes ")),
+            area,
+        );
+        return;
+    };
+    let case = &loaded.case;
+    let units = GraphUnits::of(case);
+    let kind = case.spec.probes[group[0]].kind;
+    let colours = app.colours;
+    let latest = app.series.times.last().copied().unwrap_or(0.0);
+    let t_end = case.spec.time.end.max(latest);
+    let x_max = units.time(t_end);
+
+    // (name, points, style, marker, type); owned first, borrowed by the datasets after.
+    let mut series: Vec<Series> = Vec::new();
+    for (n, &k) in group.iter().enumerate() {
+        let p = &case.spec.probes[k];
+        let pts: Vec<(f64, f64)> = app
+            .series
+            .times
+            .iter()
+            .zip(&app.series.values)
+            .filter_map(|(&t, v)| {
+                let y = *v.get(k)?;
+                y.is_finite()
+                    .then(|| (units.time(t), units.value(p.kind, y)))
+            })
+            .collect();
+        let marker = if colours.has_colour() {
+            Marker::Braille
+        } else {
+            [Marker::Braille, Marker::Block, Marker::HalfBlock][n % 3]
+        };
+        series.push((
+            p.name.clone(),
+            pts,
+            Style::new().fg(colours.series(n)),
+            marker,
+            GraphType::Line,
+        ));
+    }
+    for (n, r) in case
+        .references
+        .iter()
+        .filter(|r| group.iter().any(|&k| case.spec.probes[k].name == r.probe))
+        .enumerate()
+    {
+        let pts = r
+            .si_points()
+            .iter()
+            .map(|&(t, v)| (units.time(t), units.value(kind, v)))
+            .collect();
+        let glyph = if colours.has_colour() {
+            Marker::Dot
+        } else {
+            [Marker::Dot, Marker::Bar][n % 2]
+        };
+        series.push((
+            shorten(&r.label, 22),
+            pts,
+            Style::new().fg(colours.series(3 + n)),
+            glyph,
+            GraphType::Scatter,
+        ));
+    }
+    series.extend(theory(case, group, &units, t_end, colours));
+
+    // The vertical range covers the run, the theory, and the experimental points that could
+    // happen in this tank (Martin & Moyce's long channel lets the front run far beyond it).
+    let reach = units.value(kind, case.spec.tank.width.max(case.spec.tank.height));
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (_, pts, _, _, ty) in &series {
+        for &(_, y) in pts {
+            if *ty == GraphType::Scatter && kind != ProbeKind::Pressure && y > reach {
+                continue;
+            }
+            lo = lo.min(y);
+            hi = hi.max(y);
+        }
+    }
+    if !(lo.is_finite() && hi.is_finite()) {
+        (lo, hi) = (0.0, 1.0);
+    }
+    if kind != ProbeKind::Pressure {
+        lo = lo.min(0.0);
+    }
+    let pad = 0.05 * (hi - lo).max(1e-9);
+    let (lo, hi) = (lo - pad, hi + pad);
+    let datasets: Vec<Dataset> = series
+        .iter()
+        .map(|(name, pts, style, marker, ty)| {
+            Dataset::default()
+                .name(name.clone())
+                .data(pts)
+                .style(*style)
+                .marker(*marker)
+                .graph_type(*ty)
+        })
+        .collect();
+    let names: Vec<&str> = group
+        .iter()
+        .map(|&k| case.spec.probes[k].name.as_str())
+        .collect();
+    let more = if groups.len() > 1 { " · g: next" } else { "" };
+    let title = format!(" {}{} ", names.join(", "), more);
+    let small = area.width < 50 || area.height < 14;
+    let chart = Chart::new(datasets)
+        .block(Block::bordered().title(title))
+        .x_axis(
+            Axis::default()
+                .title(units.time_title())
+                .bounds([0.0, x_max])
+                .labels(["0".to_string(), compact(x_max / 2.0), compact(x_max)]),
+        )
+        .y_axis(
+            Axis::default()
+                .title(units.value_title(kind))
+                .bounds([lo, hi])
+                .labels([compact(lo), compact(0.5 * (lo + hi)), compact(hi)]),
+        )
+        .legend_position(Some(LegendPosition::TopRight))
+        .hidden_legend_constraints(if small {
+            (Constraint::Length(0), Constraint::Length(0))
+        } else {
+            (Constraint::Percentage(50), Constraint::Percentage(50))
+        });
+    f.render_widget(chart, area);
+}
+
+/// One line or scatter of the graph: name, points, style, marker, kind.
+type Series = (String, Vec<(f64, f64)>, Style, Marker, GraphType);
+
+/// Linear sloshing theory for the surface probes of a tank-motion case with one fluid block.
+fn theory(
+    case: &Case,
+    group: &[usize],
+    units: &GraphUnits,
+    t_end: f64,
+    colours: ColourMode,
+) -> Vec<Series> {
+    let (Some(motion), [block]) = (case.tank_motion(), case.spec.fluid_blocks.as_slice()) else {
+        return Vec::new();
+    };
+    let depth = block.y[1] - block.y[0];
+    let tank = LinearSloshing {
+        length: case.spec.tank.width,
+        depth,
+        g: case.gravity(),
+        motion,
+        modes: 20,
+    };
+    let mut out = Vec::new();
+    for &k in group {
+        let p = &case.spec.probes[k];
+        let (ProbeKind::Surface, Some(x)) = (p.kind, p.x) else {
+            continue;
+        };
+        let n = 400;
+        let pts = (0..=n)
+            .map(|i| {
+                let t = t_end * i as f64 / n as f64;
+                let y = block.y[0] + depth + tank.elevation(x, t);
+                (units.time(t), units.value(p.kind, y))
+            })
+            .collect();
+        let style = if colours.has_colour() {
+            Style::new().fg(Color::Gray).add_modifier(Modifier::DIM)
+        } else {
+            Style::new()
+        };
+        out.push((
+            format!("linear theory {}", p.name),
+            pts,
+            style,
+            Marker::Dot,
+            GraphType::Line,
+        ));
+    }
+    out
+}
+
+fn shorten(s: &str, n: usize) -> String {
+    if s.chars().count() <= n {
+        s.to_string()
+    } else {
+        let mut t: String = s.chars().take(n - 1).collect();
+        t.push('…');
+        t
+    }
+}
+
+fn short_effect(name: &str) -> &'static str {
+    match name {
+        "gravity" => "gravity",
+        "pressure" => "pressure",
+        "artificial_viscosity" => "art.visc",
+        "laminar_viscosity" => "lam.visc",
+        "density_diffusion" => "δ-SPH",
+        "tank_motion" => "tank",
+        _ => "?",
+    }
+}
+
+fn status_bar(f: &mut Frame, app: &App, area: Rect) {
+    let (icon, label, colour) = match app.state {
+        RunState::Idle => ("■", "no case", Color::Gray),
+        RunState::Loading => ("…", "loading", Color::Yellow),
+        RunState::Running => ("▶", "running", Color::Green),
+        RunState::Paused => ("‖", "paused", Color::Yellow),
+        RunState::Failed => ("✗", "FAILED", Color::Red),
+    };
+    let state_style = if app.colours.has_colour() {
+        Style::new().fg(colour).add_modifier(Modifier::BOLD)
+    } else {
+        Style::new().add_modifier(Modifier::BOLD)
+    };
+    let mut l1 = vec![Span::styled(format!("{icon} {label:<7}"), state_style)];
+    let mut l2 = Vec::new();
+    if let Some(s) = &app.snapshot {
+        let rate = if app.state == RunState::Running {
+            format!("{:.0} steps/s", app.steps_per_second)
+        } else {
+            "– steps/s".to_string()
+        };
+        l1.push(Span::raw(format!(
+            " t={:.5} s  dt={:.2e} s  {rate}  N={}  dx={}",
+            s.t,
+            s.dt,
+            s.pos.len(),
+            format_dx(s.scene.dx)
+        )));
+        let cost = if app.wall_per_sim > 0.0 {
+            format!("{:.1} s per sim s", app.wall_per_sim)
+        } else {
+            "–".to_string()
+        };
+        l2.push(Span::raw(format!(
+            "ρ err {:.2}%  cost {cost}  speed {}  ",
+            100.0 * s.max_density_error,
+            speed_label(SPEEDS[app.speed])
+        )));
+    }
+    if let Some(l) = &app.loaded {
+        let mut fx: Vec<String> = l
+            .case
+            .effect_names()
+            .iter()
+            .map(|e| short_effect(e).to_string())
+            .collect();
+        for d in &l.disabled {
+            fx.push(format!("{} off", short_effect(d)));
+        }
+        l2.push(Span::styled(
+            fx.join(" "),
+            Style::new().add_modifier(Modifier::DIM),
+        ));
+    }
+    let l3 = if app.state == RunState::Failed {
+        Line::from(Span::styled(
+            "solver stopped: r restarts, + refines, Enter loads another case",
+            Style::new().fg(Color::Red),
+        ))
+    } else if let Some(m) = &app.message {
+        Line::from(Span::styled(
+            m.clone(),
+            Style::new().add_modifier(Modifier::BOLD),
+        ))
+    } else {
+        Line::from(Span::styled(HINT, Style::new().add_modifier(Modifier::DIM)))
+    };
+    f.render_widget(
+        Paragraph::new(vec![Line::from(l1), Line::from(l2), l3]),
+        area,
+    );
+}
+
+fn popup(f: &mut Frame, area: Rect, title: &str, text: Text<'static>) {
+    let [row] = Layout::vertical([Constraint::Percentage(90)])
+        .flex(Flex::Center)
+        .areas(area);
+    let [col] = Layout::horizontal([Constraint::Length(area.width.min(100) - 4)])
+        .flex(Flex::Center)
+        .areas(row);
+    f.render_widget(Clear, col);
+    f.render_widget(
+        Paragraph::new(text)
+            .wrap(Wrap { trim: false })
+            .block(Block::bordered().title(title.to_string())),
+        col,
+    );
+}
+
+pub fn help_text() -> Text<'static> {
+    let keys: &[(&str, &str)] = &[
+        ("↑ ↓  j k", "pick a case"),
+        ("Enter", "load it and run"),
+        ("Space", "pause / resume"),
+        (". →", "one time step (while paused)"),
+        ("+ -", "refine / coarsen dx (×2 / ÷2 particles, restarts)"),
+        ("r", "restart from t = 0"),
+        ("c", "colour by speed or pressure"),
+        ("e", "density diffusion (δ-SPH) off/on (restarts)"),
+        ("v", "artificial viscosity off/on (restarts)"),
+        ("[ ]", "slower / faster playback (simulated s per wall s)"),
+        ("g", "next group of probes in the graph"),
+        ("i", "what this case is, its equations and probes"),
+        ("p", "save the frame as PNG"),
+        ("? h", "this help"),
+        ("q Esc Ctrl-C", "quit (Esc closes a panel first)"),
+    ];
+    let mut lines: Vec<Line> = keys
+        .iter()
+        .map(|(k, v)| {
+            Line::from(vec![
+                Span::styled(
+                    format!("{k:>14}  "),
+                    Style::new().add_modifier(Modifier::BOLD),
+                ),
+                Span::raw(v.to_string()),
+            ])
+        })
+        .collect();
+    lines.push(Line::from(""));
+    lines.push(Line::from(
+        "The status bar: simulated time t, time step dt, solver steps per second, fluid \
+         particles N, spacing dx, the largest density error so far (weak compressibility keeps \
+         it near 1%), and the cost: wall-clock seconds per simulated second.",
+    ));
+    Text::from(lines)
+}
+
+/// One line per effect: what it adds to the equations of motion.
+pub fn effect_equation(case: &Case, name: &str) -> String {
+    let e = &case.spec.effects;
+    match name {
+        "gravity" => format!(
+            "gravity: dv/dt += g = (0, −{} m/s²)",
+            e.gravity.as_ref().map_or(0.0, |g| g.g)
+        ),
+        "pressure" => format!(
+            "pressure: dv/dt = −Σ m (p_i/ρ_i² + p_j/ρ_j²)∇W (eq. 7), Tait p = B[(ρ/ρ0)^γ − 1] \
+             (eq. 3), γ = {}",
+            e.pressure.as_ref().map_or(7.0, |p| p.gamma)
+        ),
+        "artificial_viscosity" => format!(
+            "artificial viscosity: Monaghan Π_ij = −α c0 h v_ij·r_ij / (ρ̄ (r² + 0.01h²)), α = {}",
+            e.artificial_viscosity.as_ref().map_or(0.0, |a| a.alpha)
+        ),
+        "laminar_viscosity" => format!(
+            "laminar viscosity (Morris et al. 1997): dv/dt += Σ m 2ν r·∇W / (ρ_j(r² + 0.01h²)) \
+             v_ij, ν = {} m²/s",
+            e.laminar_viscosity.as_ref().map_or(0.0, |l| l.nu)
+        ),
+        "density_diffusion" => format!(
+            "density diffusion: δ-SPH (Molteni–Colagrossi 2009), dρ/dt += δ h c0 Σ ψ_ij·∇W V_j, \
+             δ = {}",
+            e.density_diffusion.as_ref().map_or(0.0, |d| d.delta)
+        ),
+        "tank_motion" => {
+            "tank motion: dv/dt += −Ẍ(t) x̂ (the tank's frame; X(t) = Σ a sin 2πft)".to_string()
+        }
+        other => other.to_string(),
+    }
+}
+
+fn probe_description(p: &crate::case::schema::ProbeSpec, dx: f64) -> String {
+    match p.kind {
+        ProbeKind::Front => format!(
+            "{}: surge front, the largest x where the water fraction crosses 0.5 along the line \
+             y = {:.4} m [m]",
+            p.name,
+            p.y.unwrap_or(0.5 * dx)
+        ),
+        ProbeKind::Surface => format!(
+            "{}: free-surface height, the largest y where the water fraction crosses 0.5 along \
+             x = {} m [m]",
+            p.name,
+            p.x.unwrap_or_default()
+        ),
+        ProbeKind::Pressure => {
+            let [x, y] = p.at.unwrap_or_default();
+            format!(
+                "{}: pressure at ({x}, {y}) m, kernel-interpolated [Pa]",
+                p.name
+            )
+        }
+    }
+}
+
+pub fn info_text(app: &App) -> Text<'static> {
+    let Some(l) = &app.loaded else {
+        return Text::from("Load a case (Enter) to read about it.");
+    };
+    let c = &l.case;
+    let bold = Style::new().add_modifier(Modifier::BOLD);
+    let mut lines = vec![
+        Line::styled(format!("{} — {}", c.name(), c.spec.description), bold),
+        Line::from(""),
+        Line::from(
+            c.spec
+                .about
+                .split_whitespace()
+                .collect::<Vec<_>>()
+                .join(" "),
+        ),
+        Line::from(""),
+        Line::styled("Effects computed in this run", bold),
+    ];
+    lines.push(Line::from(
+        "  continuity: dρ/dt = Σ m v_ij·∇W (eq. 8)".to_string(),
+    ));
+    for e in c.effect_names() {
+        lines.push(Line::from(format!("  {}", effect_equation(c, e))));
+    }
+    for d in &l.disabled {
+        let key = OPTIONAL_EFFECTS
+            .iter()
+            .find(|o| o.0 == *d)
+            .map_or(' ', |o| o.1);
+        lines.push(Line::from(format!(
+            "  ({} switched off: {key} turns it back on)",
+            effect_label(d)
+        )));
+    }
+    lines.push(Line::from(""));
+    lines.push(Line::styled("Probes (the graph)", bold));
+    for p in &c.spec.probes {
+        lines.push(Line::from(format!("  {}", probe_description(p, c.dx()))));
+    }
+    if !c.references.is_empty() {
+        lines.push(Line::from(""));
+        lines.push(Line::styled("Experiments (points in the graph)", bold));
+        for r in &c.references {
+            lines.push(Line::from(format!("  {} ({})", r.label, r.probe)));
+        }
+    }
+    let units = GraphUnits::of(c);
+    if let Some(len) = units.length_scale {
+        lines.push(Line::from(""));
+        lines.push(Line::from(format!(
+            "The graph is nondimensional like the data: T = t·√(2g/L), z/L, with L = {len} m."
+        )));
+    }
+    if c.tank_motion().is_some() {
+        lines.push(Line::from(""));
+        lines.push(Line::from(
+            "Grey curves: linear potential-flow theory of the forced tank (valid while the \
+             waves are small).",
+        ));
+    }
+    Text::from(lines)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tui::app::{Loaded, list_cases};
+    use crate::tui::worker::Outbox;
+    use ratatui::Terminal;
+    use ratatui::backend::TestBackend;
+    use std::path::Path;
+    use std::sync::Arc;
+
+    fn screen(app: &App, w: u16, h: u16) -> (String, Buffer) {
+        let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
+        t.draw(|f| draw(f, app)).unwrap();
+        let buf = t.backend().buffer().clone();
+        let mut s = String::new();
+        for y in 0..h {
+            for x in 0..w {
+                s.push_str(buf[(x, y)].symbol());
+            }
+            s.push('\n');
+        }
+        (s, buf)
+    }
+
+    /// An app with `name` loaded, a snapshot after a few steps and a few probe samples.
+    fn running(name: &str, colours: ColourMode) -> App {
+        let mut app = App::new(list_cases(Path::new("cases")), colours);
+        app.selected = app.entries.iter().position(|e| e.name == name).unwrap();
+        let case = Case::load(&app.entries[app.selected].path).unwrap();
+        let case = case.clone().with_dx(case.dx() * 2.0).unwrap();
+        let mut sim = case.build();
+        let scene = Arc::new(crate::snapshot::Scene::new(&case, &sim));
+        let probes = crate::probes::ProbeSet::from_case(&case);
+        let mut samples = vec![(0.0, probes.sample(&sim))];
+        for _ in 0..20 {
+            sim.step();
+        }
+        samples.push((sim.t, probes.sample(&sim)));
+        app.loaded = Some(Loaded {
+            base: case.clone(),
+            case,
+            disabled: Vec::new(),
+        });
+        app.on_update(Outbox {
+            snapshot: Some(Snapshot::take(&scene, &sim)),
+            samples,
+            state: RunState::Running,
+            steps_per_second: 321.0,
+            wall_per_sim: 12.5,
+            ..Outbox::default()
+        });
+        app
+    }
+
+    #[test]
+    fn too_small_message_below_80x24() {
+        let app = running("dam_break", ColourMode::TrueColour);
+        for (w, h) in [(79, 24), (80, 23), (40, 10), (10, 3)] {
+            let (s, _) = screen(&app, w, h);
+            assert!(
+                s.contains("too small") || s.contains("Terminal"),
+                "{w}×{h}:\n{s}"
+            );
+        }
+        let (s, _) = screen(&app, 60, 20);
+        assert!(s.contains("Terminal too small"), "{s}");
+        assert!(s.contains("60×20"), "{s}");
+        // Tiny and empty terminals must not panic.
+        screen(&app, 1, 1);
+        screen(&app, 0, 0);
+    }
+
+    #[test]
+    fn layout_at_80x24() {
+        let app = running("dam_break", ColourMode::TrueColour);
+        let (s, buf) = screen(&app, 80, 24);
+        println!("{s}");
+        // Case list with descriptions, the loaded case marked and selected.
+        assert!(s.contains("Cases"), "{s}");
+        for name in ["dam_break", "sloshing", "still_water", "dam_break_obstacle"] {
+            assert!(s.contains(name), "{name} missing:\n{s}");
+        }
+        assert!(s.contains(">● dam_break  Koshizuka"), "{s}");
+        // Particle view: braille dots in the panel's title row's columns.
+        assert!(s.contains("dam_break · speed (c)"), "{s}");
+        let braille = s
+            .chars()
+            .filter(|c| ('\u{2801}'..='\u{28ff}').contains(c))
+            .count();
+        assert!(braille > 100, "few braille cells: {braille}\n{s}");
+        // Graph: the probes group, nondimensional axes.
+        assert!(s.contains("front, height_left, height_right"), "{s}");
+        assert!(s.contains("z/L"), "{s}");
+        assert!(s.contains("T=t√(2g/L)"), "{s}");
+        // Status bar.
+        let status: Vec<&str> = s.lines().skip(21).collect();
+        assert!(status[0].contains("running"), "{s}");
+        assert!(status[0].contains("t=0.0"), "{s}");
+        assert!(status[0].contains("321 steps/s"), "{s}");
+        assert!(status[0].contains("N=800"), "{s}");
+        assert!(status[0].contains("dx=7.300 mm"), "{s}");
+        assert!(status[1].contains("ρ err"), "{s}");
+        assert!(status[1].contains("cost 12.5 s per sim s"), "{s}");
+        assert!(status[1].contains("gravity pressure art.visc δ-SPH"), "{s}");
+        assert!(status[2].contains("?:help"), "{s}");
+        // Every line fits: nothing written past the right edge.
+        assert_eq!(buf.area.width, 80);
+    }
+
+    #[test]
+    fn particle_view_keeps_the_aspect_ratio() {
+        // The sloshing tank is twice as wide as high: its view is about 4 columns per row.
+        let app = running("sloshing", ColourMode::TrueColour);
+        let (s, _) = screen(&app, 120, 40);
+        let rows: Vec<(usize, usize)> = s
+            .lines()
+            .enumerate()
+            .filter_map(|(y, l)| {
+                let cols: Vec<usize> = l
+                    .chars()
+                    .enumerate()
+                    .filter(|(_, c)| ('\u{2801}'..='\u{28ff}').contains(c))
+                    .map(|(x, _)| x)
+                    .collect();
+                (cols.len() > 3).then(|| (y, cols[cols.len() - 1] - cols[0] + 1))
+            })
+            .collect();
+        // Braille rows of the particle view (the graph may have some too: take the widest run).
+        let width = rows.iter().map(|r| r.1).max().unwrap();
+        let height = rows.iter().filter(|r| r.1 > width / 2).count();
+        let ratio = width as f64 / height as f64;
+        let expected = 2.0 * (0.4 + 2.0 * 3.0 * 0.01) / (0.2 + 2.0 * 3.0 * 0.01);
+        assert!(
+            (ratio / expected - 1.0).abs() < 0.35,
+            "ratio {ratio}, expected {expected}\n{s}"
+        );
+    }
+
+    #[test]
+    fn sloshing_graph_shows_linear_theory_and_large_layout_legend() {
+        let app = running("sloshing", ColourMode::TrueColour);
+        let (s, _) = screen(&app, 160, 48);
+        println!("{s}");
+        assert!(s.contains("y1, y2 · g: next"), "{s}");
+        assert!(s.contains("linear theory y1"), "{s}");
+        assert!(s.contains("t [s]"), "{s}");
+    }
+
+    #[test]
+    fn dam_break_graph_lists_experiments_when_large() {
+        let app = running("dam_break", ColourMode::TrueColour);
+        let (s, _) = screen(&app, 200, 60);
+        assert!(s.contains("Koshizuka & Oka (1996)"), "{s}");
+        assert!(s.contains("front"), "{s}");
+    }
+
+    #[test]
+    fn monochrome_uses_glyphs_and_no_colour() {
+        let app = running("dam_break", ColourMode::Monochrome);
+        let (s, buf) = screen(&app, 100, 30);
+        assert!(s.contains('·') || s.contains(':'), "{s}");
+        assert!(s.contains('░'), "walls as shade:\n{s}");
+        for c in buf.content() {
+            assert!(
+                matches!(c.fg, Color::Reset | Color::Gray | Color::Red),
+                "coloured cell {c:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn overlays_and_errors() {
+        let mut app = running("dam_break", ColourMode::Ansi16);
+        app.overlay = Overlay::Help;
+        let (s, _) = screen(&app, 100, 30);
+        assert!(s.contains("refine / coarsen dx"), "{s}");
+        app.overlay = Overlay::Info;
+        let (s, _) = screen(&app, 100, 40);
+        assert!(s.contains("A column of water collapses"), "{s}");
+        assert!(s.contains("(eq. 7)"), "{s}");
+        assert!(s.contains("Molteni"), "{s}");
+        assert!(s.contains("surge front"), "{s}");
+        app.overlay = Overlay::None;
+        app.on_update(Outbox {
+            state: RunState::Failed,
+            error: Some("the solution blew up at t = 0.1 s".into()),
+            ..Outbox::default()
+        });
+        let (s, _) = screen(&app, 80, 24);
+        assert!(s.contains("Solver stopped"), "{s}");
+        assert!(s.contains("blew up"), "{s}");
+        assert!(s.contains("FAILED"), "{s}");
+    }
+
+    #[test]
+    fn empty_app_draws_the_welcome() {
+        let app = App::new(list_cases(Path::new("cases")), ColourMode::Palette256);
+        let (s, _) = screen(&app, 80, 24);
+        assert!(s.contains("Pick a case"), "{s}");
+        assert!(s.contains("no case"), "{s}");
+    }
+}

@@ -1,0 +1,419 @@
+//! The solver thread. It owns the [`Simulation`], steps it flat out or paced to a playback speed,
+//! and checks for commands between steps, so a key press takes effect within one step.
+//!
+//! Results go to the UI through a latest-value [`Outbox`]: the newest snapshot replaces the
+//! previous one (nothing queues up when the UI draws slower than the solver publishes), probe
+//! samples accumulate until the UI takes them (a few per simulated output interval). Commands
+//! come through a bounded channel.
+
+use crate::case::Case;
+use crate::probes::ProbeSet;
+use crate::snapshot::{Scene, Snapshot};
+use crate::sph::Simulation;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TrySendError, sync_channel};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// Name of the solver thread (the panic hook uses it to tell solver panics from UI panics).
+pub const THREAD_NAME: &str = "sphlab-solver";
+
+/// Interval between published snapshots while running: faster than the UI's redraw.
+const PUBLISH_EVERY: Duration = Duration::from_millis(25);
+
+/// What the UI asks of the solver.
+#[derive(Debug)]
+pub enum Command {
+    /// Set up this case from t = 0 and run it (or wait paused).
+    Load {
+        case: Box<Case>,
+        paused: bool,
+    },
+    Pause,
+    Resume,
+    /// One time step (while paused).
+    Step,
+    /// Simulated seconds per wall-clock second; None: as fast as possible.
+    Speed(Option<f64>),
+    Quit,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum RunState {
+    /// No case loaded yet.
+    #[default]
+    Idle,
+    /// Setting up the particles of a new case.
+    Loading,
+    Running,
+    Paused,
+    /// The solver stopped on an error (see [`Outbox::error`]).
+    Failed,
+}
+
+/// Everything the worker has to say since the UI last looked.
+#[derive(Debug, Default)]
+pub struct Outbox {
+    /// The newest state; older ones are dropped unseen.
+    pub snapshot: Option<Snapshot>,
+    /// A new run started: the UI drops the samples it holds before adding `samples`.
+    pub reset: bool,
+    /// Probe samples (t, one value per probe) in time order.
+    pub samples: Vec<(f64, Vec<f64>)>,
+    pub state: RunState,
+    /// Solver steps per wall-clock second over the last half second or so.
+    pub steps_per_second: f64,
+    /// Wall-clock seconds spent stepping per simulated second since the start of the run.
+    pub wall_per_sim: f64,
+    /// Sequence number of the last command carried out.
+    pub ack: u64,
+    /// Why the solver stopped, when state is Failed.
+    pub error: Option<String>,
+}
+
+/// The UI's end of the worker.
+pub struct Worker {
+    commands: SyncSender<(u64, Command)>,
+    outbox: Arc<Mutex<Outbox>>,
+    handle: Option<JoinHandle<()>>,
+    next_seq: u64,
+}
+
+impl Worker {
+    pub fn spawn() -> Self {
+        let (tx, rx) = sync_channel(64);
+        let outbox = Arc::new(Mutex::new(Outbox::default()));
+        let shared = Arc::clone(&outbox);
+        let handle = std::thread::Builder::new()
+            .name(THREAD_NAME.to_string())
+            .spawn(move || Solver::new(rx, shared).run())
+            .expect("cannot start the solver thread");
+        Self {
+            commands: tx,
+            outbox,
+            handle: Some(handle),
+            next_seq: 1,
+        }
+    }
+
+    /// Sends a command without blocking; returns its sequence number, or an error to show.
+    pub fn send(&mut self, command: Command) -> Result<u64, String> {
+        let seq = self.next_seq;
+        match self.commands.try_send((seq, command)) {
+            Ok(()) => {
+                self.next_seq += 1;
+                Ok(seq)
+            }
+            Err(TrySendError::Full(_)) => Err("the solver is busy; try again".to_string()),
+            Err(TrySendError::Disconnected(_)) => Err("the solver thread has stopped".to_string()),
+        }
+    }
+
+    /// Takes what the worker published since the last call (never waits on the solver for
+    /// longer than it takes to swap a few pointers).
+    pub fn take(&self) -> Outbox {
+        let mut out = lock(&self.outbox);
+        let state = out.state;
+        let taken = std::mem::take(&mut *out);
+        // The state, rates and error stay valid until the worker changes them.
+        out.state = state;
+        out.steps_per_second = taken.steps_per_second;
+        out.wall_per_sim = taken.wall_per_sim;
+        out.ack = taken.ack;
+        out.error = taken.error.clone();
+        taken
+    }
+
+    pub fn is_alive(&self) -> bool {
+        self.handle.as_ref().is_some_and(|h| !h.is_finished())
+    }
+
+    /// Asks the solver to stop and waits for it (it checks between steps).
+    pub fn shutdown(mut self) {
+        let _ = self.commands.try_send((0, Command::Quit));
+        if let Some(h) = self.handle.take() {
+            let _ = h.join();
+        }
+    }
+}
+
+fn lock(m: &Mutex<Outbox>) -> std::sync::MutexGuard<'_, Outbox> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+struct Run {
+    case: Case,
+    scene: Arc<Scene>,
+    sim: Simulation,
+    probes: ProbeSet,
+    next_sample: f64,
+    /// Time spent inside step() in this run.
+    compute: Duration,
+    /// Pacing anchor: (wall instant, simulated time) when the speed or state last changed.
+    anchor: (Instant, f64),
+    rate_window: (Instant, u64),
+}
+
+struct Solver {
+    rx: Receiver<(u64, Command)>,
+    outbox: Arc<Mutex<Outbox>>,
+    run: Option<Run>,
+    state: RunState,
+    speed: Option<f64>,
+    last_publish: Instant,
+    steps_per_second: f64,
+}
+
+impl Solver {
+    fn new(rx: Receiver<(u64, Command)>, outbox: Arc<Mutex<Outbox>>) -> Self {
+        Self {
+            rx,
+            outbox,
+            run: None,
+            state: RunState::Idle,
+            speed: None,
+            last_publish: Instant::now(),
+            steps_per_second: 0.0,
+        }
+    }
+
+    fn run(mut self) {
+        loop {
+            // Commands first, between steps. Block briefly when there is nothing to compute.
+            let idle = self.state != RunState::Running || self.ahead_of_playback();
+            let next = if idle {
+                match self.rx.recv_timeout(Duration::from_millis(5)) {
+                    Ok(c) => Some(c),
+                    Err(RecvTimeoutError::Timeout) => None,
+                    Err(RecvTimeoutError::Disconnected) => return,
+                }
+            } else {
+                self.rx.try_recv().ok()
+            };
+            if let Some((seq, command)) = next {
+                if matches!(command, Command::Quit) {
+                    return;
+                }
+                self.command(command);
+                lock(&self.outbox).ack = seq;
+                self.publish(false);
+                continue;
+            }
+            if self.state == RunState::Running && !self.ahead_of_playback() {
+                self.step();
+                if self.last_publish.elapsed() >= PUBLISH_EVERY {
+                    self.publish(false);
+                }
+            }
+        }
+    }
+
+    fn ahead_of_playback(&self) -> bool {
+        match (self.speed, &self.run) {
+            (Some(speed), Some(run)) => {
+                let (wall, t0) = run.anchor;
+                run.sim.t >= t0 + speed * wall.elapsed().as_secs_f64()
+            }
+            _ => false,
+        }
+    }
+
+    fn command(&mut self, command: Command) {
+        match command {
+            Command::Load { case, paused } => {
+                self.state = RunState::Loading;
+                self.publish(true);
+                match catch_unwind(AssertUnwindSafe(|| case.build())) {
+                    Ok(sim) => {
+                        let scene = Arc::new(Scene::new(&case, &sim));
+                        let probes = ProbeSet::from_case(&case);
+                        let now = Instant::now();
+                        self.run = Some(Run {
+                            case: *case,
+                            scene,
+                            sim,
+                            probes,
+                            next_sample: 0.0,
+                            compute: Duration::ZERO,
+                            anchor: (now, 0.0),
+                            rate_window: (now, 0),
+                        });
+                        self.steps_per_second = 0.0;
+                        self.sample();
+                        self.state = if paused {
+                            RunState::Paused
+                        } else {
+                            RunState::Running
+                        };
+                        lock(&self.outbox).error = None;
+                    }
+                    Err(panic) => self.fail(format!("cannot set up the case: {}", message(&panic))),
+                }
+            }
+            Command::Pause => {
+                if self.state == RunState::Running {
+                    self.state = RunState::Paused;
+                }
+            }
+            Command::Resume => {
+                if self.state == RunState::Paused {
+                    self.state = RunState::Running;
+                    self.reanchor();
+                }
+            }
+            Command::Step => {
+                if self.state == RunState::Paused {
+                    self.step();
+                }
+            }
+            Command::Speed(speed) => {
+                self.speed = speed;
+                self.reanchor();
+            }
+            Command::Quit => {}
+        }
+    }
+
+    fn reanchor(&mut self) {
+        if let Some(run) = &mut self.run {
+            run.anchor = (Instant::now(), run.sim.t);
+            run.rate_window = (Instant::now(), run.sim.steps);
+        }
+    }
+
+    fn step(&mut self) {
+        let Some(run) = &mut self.run else { return };
+        let started = Instant::now();
+        let result = catch_unwind(AssertUnwindSafe(|| run.sim.step()));
+        run.compute += started.elapsed();
+        if let Err(panic) = result {
+            self.fail(format!("the solver panicked: {}", message(&panic)));
+            return;
+        }
+        if let Some(e) = non_finite(&run.sim) {
+            self.fail(e);
+            return;
+        }
+        let (since, steps) = run.rate_window;
+        let window = since.elapsed().as_secs_f64();
+        if window >= 0.5 {
+            self.steps_per_second = (run.sim.steps - steps) as f64 / window;
+            run.rate_window = (Instant::now(), run.sim.steps);
+        }
+        if run.sim.t >= run.next_sample {
+            self.sample();
+        }
+        if let Some(run) = &self.run
+            && self.state == RunState::Running
+            && run.sim.t >= run.case.spec.time.end
+            && run.sim.t - run.sim.dt < run.case.spec.time.end
+        {
+            // Stop once at the case's end time; Space carries on beyond it.
+            self.state = RunState::Paused;
+            self.publish(false);
+        }
+    }
+
+    fn sample(&mut self) {
+        let Some(run) = &mut self.run else { return };
+        let values = run.probes.sample(&run.sim);
+        let interval = run.case.spec.time.output_interval;
+        run.next_sample = ((run.sim.t / interval + 1e-9).floor() + 1.0) * interval;
+        lock(&self.outbox).samples.push((run.sim.t, values));
+    }
+
+    fn fail(&mut self, error: String) {
+        self.state = RunState::Failed;
+        lock(&self.outbox).error = Some(error);
+        self.publish(false);
+    }
+
+    fn publish(&mut self, reset: bool) {
+        self.last_publish = Instant::now();
+        let snapshot = self.run.as_ref().map(|r| Snapshot::take(&r.scene, &r.sim));
+        let wall_per_sim = self.run.as_ref().map_or(0.0, |r| {
+            if r.sim.t > 0.0 {
+                r.compute.as_secs_f64() / r.sim.t
+            } else {
+                0.0
+            }
+        });
+        let mut out = lock(&self.outbox);
+        if reset {
+            out.reset = true;
+            out.samples.clear();
+            out.snapshot = None;
+        } else if snapshot.is_some() {
+            out.snapshot = snapshot;
+        }
+        out.state = self.state;
+        out.steps_per_second = self.steps_per_second;
+        out.wall_per_sim = wall_per_sim;
+    }
+}
+
+/// The first fluid particle with a non-finite state, described for the user.
+fn non_finite(sim: &Simulation) -> Option<String> {
+    let f = &sim.fluid;
+    let i = (0..f.len())
+        .find(|&i| !(f.pos[i].is_finite() && f.vel[i].is_finite() && f.rho[i].is_finite()))?;
+    Some(format!(
+        "the solution blew up at t = {:.5} s (step {}): particle {} has position {}, velocity {}, \
+         density {}. Try a finer dx, a smaller time.cfl or density diffusion; r restarts",
+        sim.t, sim.steps, f.id[i], f.pos[i], f.vel[i], f.rho[i]
+    ))
+}
+
+fn message(panic: &Box<dyn std::any::Any + Send>) -> String {
+    if let Some(s) = panic.downcast_ref::<&str>() {
+        s.to_string()
+    } else if let Some(s) = panic.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic".to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn wait_for(worker: &Worker, mut done: impl FnMut(&Outbox) -> bool) -> Outbox {
+        let deadline = Instant::now() + Duration::from_secs(20);
+        loop {
+            let out = worker.take();
+            if done(&out) {
+                return out;
+            }
+            assert!(Instant::now() < deadline, "worker did not answer in time");
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    }
+
+    #[test]
+    fn runs_pauses_steps_and_quits() {
+        let case = Case::load(Path::new("cases/still_water.toml"))
+            .unwrap()
+            .with_dx(0.01)
+            .unwrap();
+        let mut w = Worker::spawn();
+        w.send(Command::Load {
+            case: Box::new(case),
+            paused: false,
+        })
+        .unwrap();
+        let out = wait_for(&w, |o| o.snapshot.as_ref().is_some_and(|s| s.steps > 20));
+        assert_eq!(out.state, RunState::Running);
+        let seq = w.send(Command::Pause).unwrap();
+        let out = wait_for(&w, |o| o.ack >= seq);
+        assert_eq!(out.state, RunState::Paused);
+        let paused_at = out.snapshot.expect("a snapshot on pause").steps;
+        std::thread::sleep(Duration::from_millis(50));
+        let seq = w.send(Command::Step).unwrap();
+        let out = wait_for(&w, |o| o.ack >= seq);
+        assert_eq!(out.snapshot.unwrap().steps, paused_at + 1);
+        w.shutdown();
+    }
+}
