@@ -33,6 +33,8 @@ use worker::Worker;
 
 /// Redraw interval: 30 frames per second while anything changes.
 const FRAME: Duration = Duration::from_millis(33);
+/// How often the outbox is checked while a command awaits the solver.
+const ACK_POLL: Duration = Duration::from_millis(3);
 
 /// Whether the terminal is in raw mode on the alternate screen (so restore runs once).
 static TERMINAL_TAKEN: AtomicBool = AtomicBool::new(false);
@@ -139,8 +141,9 @@ fn event_loop(
                 let now = started.elapsed().as_secs_f64() * 1e3;
                 let _ = writeln!(
                     f,
-                    "frame {now:.1} draw_ms {:.2}",
-                    t0.elapsed().as_secs_f64() * 1e3
+                    "frame {now:.1} draw_ms {:.2} state {:?}",
+                    t0.elapsed().as_secs_f64() * 1e3,
+                    app.state
                 );
                 if let Some((key, latency)) = &acked {
                     let _ = writeln!(f, "key {key} latency_ms {:.1}", latency.as_secs_f64() * 1e3);
@@ -148,7 +151,14 @@ fn event_loop(
             }
         }
         dirty = false;
-        next_frame = Instant::now() + FRAME;
+        // A steady frame clock; while a key's command is in flight, look again sooner so that
+        // its effect shows as soon as the solver has carried it out.
+        let now = Instant::now();
+        next_frame = if app.pending.is_some() {
+            now + ACK_POLL
+        } else {
+            (next_frame + FRAME).max(now)
+        };
     }
     Ok(())
 }

@@ -210,8 +210,9 @@ fn particle_panel(f: &mut Frame, app: &App, area: Rect) {
     let (ex, ey) = extent(s);
     // Metres per cell column; a row is two columns tall.
     let m = ((ex[1] - ex[0]) / view.width as f64).max((ey[1] - ey[0]) / (2.0 * view.height as f64));
-    let w = (((ex[1] - ex[0]) / m).round() as u16).clamp(1, view.width);
-    let h = (((ey[1] - ey[0]) / (2.0 * m)).round() as u16).clamp(1, view.height);
+    // Rounded up (less a hair for floating point) so that the far walls stay inside the bounds.
+    let w = (((ex[1] - ex[0]) / m - 1e-6).ceil() as u16).clamp(1, view.width);
+    let h = (((ey[1] - ey[0]) / (2.0 * m) - 1e-6).ceil() as u16).clamp(1, view.height);
     let fitted = Rect {
         x: view.x + (view.width - w) / 2,
         y: view.y + (view.height - h),
@@ -997,6 +998,35 @@ mod tests {
         assert!(status[2].contains("?:help"), "{s}");
         // Every line fits: nothing written past the right edge.
         assert_eq!(buf.area.width, 80);
+    }
+
+    #[test]
+    fn both_side_walls_are_drawn_at_fine_dx() {
+        let mut app = App::new(list_cases(Path::new("cases")), ColourMode::TrueColour);
+        let case = Case::load(Path::new("cases/dam_break.toml"))
+            .unwrap()
+            .with_dx(0.001825)
+            .unwrap();
+        let sim = case.build();
+        let scene = Arc::new(crate::snapshot::Scene::new(&case, &sim));
+        app.loaded = Some(Loaded {
+            base: case.clone(),
+            case,
+            disabled: Vec::new(),
+        });
+        app.on_update(Outbox {
+            snapshot: Some(Snapshot::take(&scene, &sim)),
+            state: RunState::Running,
+            ..Outbox::default()
+        });
+        let (s, _) = screen(&app, 80, 24);
+        // The top row of the view holds only the two side walls (the tank is open).
+        let row: Vec<char> = s.lines().nth(1).unwrap().chars().skip(40).collect();
+        let walls = row
+            .iter()
+            .filter(|c| ('\u{2801}'..='\u{28ff}').contains(*c))
+            .count();
+        assert_eq!(walls, 2, "{s}");
     }
 
     #[test]
