@@ -122,6 +122,8 @@ pub struct App {
     /// Index into [`SPEEDS`].
     pub speed: usize,
     pub overlay: Overlay,
+    /// Lines scrolled in the overlay (↑/↓ while it is open).
+    pub scroll: u16,
     /// Which group of probes the graph shows (`g`): see [`App::graph_groups`].
     pub graph_group: usize,
     /// The last thing the explorer has to tell the user.
@@ -147,6 +149,7 @@ impl App {
             colours,
             speed: SPEEDS.len() - 1,
             overlay: Overlay::None,
+            scroll: 0,
             graph_group: 0,
             message: None,
             quit: false,
@@ -164,10 +167,37 @@ impl App {
             self.quit = true;
             return None;
         }
-        // An overlay takes the keys that would close it, and lets the others through.
-        if self.overlay != Overlay::None && matches!(key.code, KeyCode::Esc | KeyCode::Char('q')) {
-            self.overlay = Overlay::None;
-            return None;
+        // An overlay takes the keys that close or scroll it, and lets the others through.
+        if self.overlay != Overlay::None {
+            // Esc typed quickly before a key arrives as Alt+key: close, then take the key.
+            let alt = key.modifiers.contains(KeyModifiers::ALT);
+            match key.code {
+                KeyCode::Esc | KeyCode::Char('q') => {
+                    self.overlay = Overlay::None;
+                    return None;
+                }
+                _ if alt => {
+                    self.overlay = Overlay::None;
+                    return self.on_key(KeyEvent::new(key.code, KeyModifiers::NONE));
+                }
+                KeyCode::Up | KeyCode::Char('k') => {
+                    self.scroll = self.scroll.saturating_sub(1);
+                    return None;
+                }
+                KeyCode::Down | KeyCode::Char('j') => {
+                    self.scroll = self.scroll.saturating_add(1);
+                    return None;
+                }
+                KeyCode::PageUp => {
+                    self.scroll = self.scroll.saturating_sub(10);
+                    return None;
+                }
+                KeyCode::PageDown => {
+                    self.scroll = self.scroll.saturating_add(10);
+                    return None;
+                }
+                _ => {}
+            }
         }
         match key.code {
             KeyCode::Char('q') | KeyCode::Esc => {
@@ -416,6 +446,7 @@ impl App {
 
     fn toggle_overlay(&mut self, o: Overlay) {
         self.overlay = if self.overlay == o { Overlay::None } else { o };
+        self.scroll = 0;
     }
 
     fn nothing_loaded(&mut self) -> Option<Command> {
@@ -646,8 +677,16 @@ mod tests {
         assert_eq!(a.message.as_deref(), Some("PNG export not available yet"));
         a.on_key(key(KeyCode::Char('?')));
         assert_eq!(a.overlay, Overlay::Help);
+        a.on_key(key(KeyCode::Down));
+        a.on_key(key(KeyCode::Down));
+        assert_eq!(a.scroll, 2, "arrows scroll an open panel");
         a.on_key(key(KeyCode::Esc));
         assert_eq!(a.overlay, Overlay::None);
+        // Esc then c typed fast arrives as Alt+c: the panel closes and c still acts.
+        a.on_key(key(KeyCode::Char('i')));
+        a.on_key(KeyEvent::new(KeyCode::Char('c'), KeyModifiers::ALT));
+        assert_eq!(a.overlay, Overlay::None);
+        assert_eq!(a.field, ColourField::Pressure);
         assert!(!a.quit);
         a.on_key(KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL));
         assert!(a.quit);

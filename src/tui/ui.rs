@@ -59,8 +59,20 @@ pub fn draw(f: &mut Frame, app: &App) {
     particle_panel(f, app, right);
     status_bar(f, app, status);
     match app.overlay {
-        Overlay::Help => popup(f, area, " Keys (Esc closes) ", help_text()),
-        Overlay::Info => popup(f, area, " About this case (Esc closes) ", info_text(app)),
+        Overlay::Help => popup(
+            f,
+            area,
+            " Keys (↑↓ scroll, Esc closes) ",
+            help_text(),
+            app.scroll,
+        ),
+        Overlay::Info => popup(
+            f,
+            area,
+            " About this case (↑↓ scroll, Esc closes) ",
+            info_text(app),
+            app.scroll,
+        ),
         Overlay::None => {}
     }
 }
@@ -364,7 +376,9 @@ fn compact(x: f64) -> String {
 
 fn error_box(f: &mut Frame, area: Rect, e: &str) {
     let w = area.width.saturating_sub(4).max(10);
-    let lines = (e.len() as u16 / w.saturating_sub(2).max(1)) + 3;
+    // Word wrapping leaves lines short: allow a third more than the bare character count.
+    let chars = e.chars().count() as u16;
+    let lines = chars * 4 / 3 / w.saturating_sub(2).max(1) + 3;
     let [row] = Layout::vertical([Constraint::Length(lines.min(area.height))])
         .flex(Flex::Center)
         .areas(area);
@@ -543,7 +557,7 @@ fn graph_panel(f: &mut Frame, app: &App, area: Rect) {
         .collect();
     let more = if groups.len() > 1 { " · g: next" } else { "" };
     let title = format!(" {}{} ", names.join(", "), more);
-    let small = area.width < 50 || area.height < 14;
+    let small = area.width < 40 || area.height < 14;
     let chart = Chart::new(datasets)
         .block(Block::bordered().title(title))
         .x_axis(
@@ -714,7 +728,7 @@ fn status_bar(f: &mut Frame, app: &App, area: Rect) {
     );
 }
 
-fn popup(f: &mut Frame, area: Rect, title: &str, text: Text<'static>) {
+fn popup(f: &mut Frame, area: Rect, title: &str, text: Text<'static>, scroll: u16) {
     let [row] = Layout::vertical([Constraint::Percentage(90)])
         .flex(Flex::Center)
         .areas(area);
@@ -725,6 +739,7 @@ fn popup(f: &mut Frame, area: Rect, title: &str, text: Text<'static>) {
     f.render_widget(
         Paragraph::new(text)
             .wrap(Wrap { trim: false })
+            .scroll((scroll, 0))
             .block(Block::bordered().title(title.to_string())),
         col,
     );

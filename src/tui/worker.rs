@@ -359,9 +359,10 @@ fn non_finite(sim: &Simulation) -> Option<String> {
     let i = (0..f.len())
         .find(|&i| !(f.pos[i].is_finite() && f.vel[i].is_finite() && f.rho[i].is_finite()))?;
     Some(format!(
-        "the solution blew up at t = {:.5} s (step {}): particle {} has position {}, velocity {}, \
-         density {}. Try a finer dx, a smaller time.cfl or density diffusion; r restarts",
-        sim.t, sim.steps, f.id[i], f.pos[i], f.vel[i], f.rho[i]
+        "the solution blew up at t = {:.5} s (step {}): particle {} has position ({:.3}, {:.3}) m, \
+         velocity ({:.3}, {:.3}) m/s, density {:.1}. Try a finer dx, a smaller time.cfl or \
+         density diffusion; r restarts",
+        sim.t, sim.steps, f.id[i], f.pos[i].x, f.pos[i].y, f.vel[i].x, f.vel[i].y, f.rho[i]
     ))
 }
 
@@ -390,6 +391,19 @@ mod tests {
             assert!(Instant::now() < deadline, "worker did not answer in time");
             std::thread::sleep(Duration::from_millis(5));
         }
+    }
+
+    #[test]
+    fn a_non_finite_state_is_reported() {
+        let case = Case::load(Path::new("cases/still_water.toml"))
+            .unwrap()
+            .with_dx(0.02)
+            .unwrap();
+        let mut sim = case.build();
+        assert!(non_finite(&sim).is_none());
+        sim.fluid.vel[3].x = f64::NAN;
+        let e = non_finite(&sim).unwrap();
+        assert!(e.contains("blew up") && e.contains("r restarts"), "{e}");
     }
 
     #[test]
