@@ -1,9 +1,10 @@
 //! sphlab: 2D weakly-compressible SPH for free-surface flows.
 //!
 //! The data flows one way: a [`case`] file becomes particles, the [`sph`] solver advances them,
-//! [`probes`] measure them, [`output`] writes them and [`render`] draws them from
-//! [`snapshot`] copies. [`theory`] holds the independent references
-//! (linear sloshing, experimental datasets) that results are compared with.
+//! [`probes`] measure them, [`health`] checks them, [`output`] writes them and [`render`] draws
+//! them from [`snapshot`] copies. [`theory`] holds the independent references (linear sloshing,
+//! experimental datasets) that results are compared with. [`tui`] is the terminal explorer that
+//! `sphlab` opens without arguments.
 
 pub mod case;
 pub mod health;
@@ -14,3 +15,4 @@ pub mod run;
 pub mod snapshot;
 pub mod sph;
 pub mod theory;
+pub mod tui;

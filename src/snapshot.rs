@@ -15,6 +15,8 @@ pub struct Scene {
     pub h: f64,
     pub rho0: f64,
     pub domain: Domain,
+    /// Height of the tank shown in pictures [m]; see [`view_height`].
+    pub view_height: f64,
     /// Wall layers' thickness [m], to draw walls as solid bands around the tank.
     pub wall_thickness: f64,
     pub wall_pos: Vec<DVec2>,
@@ -28,10 +30,28 @@ impl Scene {
             h: case.h(),
             rho0: case.spec.fluid.density,
             domain: case.domain(),
+            view_height: view_height(case),
             wall_thickness: case.wall_layers() as f64 * case.dx(),
             wall_pos: sim.walls.pos.clone(),
         }
     }
+}
+
+/// A roofed tank is shown whole. An open one is shown up to twice its initial water depth (or
+/// its top, if lower), so that walls built tall to keep the splash in do not squeeze the water
+/// into a strip at the bottom of every picture; spray above that is cropped.
+pub fn view_height(case: &Case) -> f64 {
+    let tank = &case.spec.tank;
+    if tank.roof {
+        return tank.height;
+    }
+    let water = case
+        .spec
+        .fluid_blocks
+        .iter()
+        .map(|b| b.y[1])
+        .fold(0.0, f64::max);
+    tank.height.min(2.0 * water)
 }
 
 /// The fluid at one instant, in the tank's frame, in SI units.

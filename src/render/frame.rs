@@ -82,11 +82,11 @@ impl SceneLayout {
     }
 }
 
-/// The world box drawn: the tank with its walls, and as much room above an open tank as the
-/// walls are thick.
+/// The world box drawn: the tank (up to its view height) with its walls, and as much room above
+/// an open tank as the walls are thick.
 fn world_box(scene: &Scene) -> (f64, f64, f64, f64) {
     let (d, w) = (scene.wall_thickness, scene.domain.width);
-    (-d, w + d, -d, scene.domain.height + d)
+    (-d, w + d, -d, scene.view_height + d)
 }
 
 /// Layout of a single frame: header, scene, colour bar.
@@ -236,7 +236,7 @@ fn draw_scene(pixmap: &mut Pixmap, snap: &Snapshot, layout: &SceneLayout, style:
     }
     let d = scene.wall_thickness;
     let dom = &scene.domain;
-    let (w, h) = (dom.width, dom.height);
+    let (w, h) = (dom.width, scene.view_height);
     let top = if dom.roof { h + d } else { h };
     let mut solids = vec![
         ([-d, w + d], [-d, 0.0]),
