@@ -419,6 +419,8 @@ struct Writer {
     pvd: Vec<(f64, String)>,
     written: usize,
     error: Option<String>,
+    /// Time spent drawing and writing, to report what the files cost the run.
+    busy: std::time::Duration,
 }
 
 impl Writer {
@@ -426,9 +428,11 @@ impl Writer {
         if self.error.is_some() {
             return;
         }
+        let started = Instant::now();
         if let Err(e) = self.write(case, sim) {
             self.error = Some(e);
         }
+        self.busy += started.elapsed();
     }
 
     fn write(&mut self, case: &Case, sim: &Simulation) -> Result<(), String> {
@@ -520,6 +524,7 @@ fn run(
         pvd: Vec::new(),
         written: 0,
         error: None,
+        busy: std::time::Duration::ZERO,
         frame_times,
         vtk_times,
     };
@@ -546,10 +551,12 @@ fn run(
         out.display()
     );
     if writer.written > 0 {
+        let busy = writer.busy.as_secs_f64();
         eprintln!(
-            "wrote {} frame and particle files under {}",
+            "wrote {} frame and particle files under {} in {busy:.2} s ({:.1}% of the run)",
             writer.written,
-            out.display()
+            out.display(),
+            100.0 * busy / output.summary.wall_seconds
         );
     }
     if let Some(e) = writer.error {
