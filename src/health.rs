@@ -5,10 +5,16 @@ use crate::case::Case;
 use crate::case::schema::HealthSpec;
 use crate::case::setup::Domain;
 use crate::sph::Simulation;
+use glam::DVec2;
 
 pub struct Health {
     limits: HealthSpec,
     domain: Domain,
+    /// Kinetic + potential energy at the start [J per metre of depth].
+    energy_start: f64,
+    /// Work done on the water by the tank's motion so far (the fictitious force −X''(t) in the
+    /// tank's frame), the only energy source a case can have.
+    work: f64,
     /// Half a particle spacing: a particle centre may sit that close to a wall's face (its own
     /// volume reaches dx/2 around it); deeper means it went through.
     wall_tolerance: f64,
@@ -22,7 +28,29 @@ impl Health {
             domain: case.domain(),
             wall_tolerance: 0.5 * case.dx(),
             dt_start: sim.dt,
+            energy_start: mechanical_energy(sim),
+            work: 0.0,
         }
+    }
+
+    /// Accumulates the work of the tank's motion over the step just taken (power at its end
+    /// times dt); call after every step of a forced case.
+    pub fn after_step(&mut self, sim: &Simulation) {
+        let body = &sim.config().body;
+        if body.tank_motion.is_none() {
+            return;
+        }
+        let frame = body.at(sim.t) - body.gravity;
+        // Sequential sums: the same answer on any number of threads.
+        let power: f64 = sim.fluid.vel.iter().map(|v| frame.dot(*v)).sum();
+        self.work += sim.fluid.mass * power * sim.dt;
+    }
+
+    /// Kinetic + potential energy now minus what the start and the tank's work account for,
+    /// as a fraction of the start energy: positive means energy appeared from nowhere.
+    pub fn energy_growth(&self, sim: &Simulation) -> f64 {
+        (mechanical_energy(sim) - self.energy_start - self.work)
+            / self.energy_start.abs().max(1e-300)
     }
 
     /// The first problem found, as a message that says what, where and what to try.
@@ -65,6 +93,16 @@ impl Health {
                 self.limits.density_band
             ));
         }
+        let growth = self.energy_growth(sim);
+        if growth > self.limits.energy_growth {
+            return Err(format!(
+                "kinetic + potential energy grew by {:.2}% more than the tank's motion put in \
+                 (limit {}%, health.energy_growth): the scheme is creating energy; try a smaller \
+                 time.cfl or more artificial viscosity",
+                100.0 * growth,
+                100.0 * self.limits.energy_growth
+            ));
+        }
         if sim.dt < self.limits.min_dt_fraction * self.dt_start {
             return Err(format!(
                 "the time step collapsed to {:.3e} s, below {} of its start value {:.3e} s \
@@ -74,4 +112,18 @@ impl Health {
         }
         Ok(())
     }
+}
+
+/// Σ m (|v|²/2 − g·x): kinetic plus gravitational potential energy (per metre of depth in 2D),
+/// with the potential zero at the origin (the tank's floor, left wall).
+pub fn mechanical_energy(sim: &Simulation) -> f64 {
+    let g: DVec2 = sim.config().body.gravity;
+    let f = &sim.fluid;
+    let specific: f64 = f
+        .pos
+        .iter()
+        .zip(&f.vel)
+        .map(|(x, v)| 0.5 * v.length_squared() - g.dot(*x))
+        .sum();
+    f.mass * specific
 }

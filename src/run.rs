@@ -57,6 +57,9 @@ pub struct RunSummary {
     pub particle_steps_per_second: f64,
     /// The run was stopped before `until` (Ctrl-C); the files hold what was done.
     pub interrupted: bool,
+    /// Largest growth of kinetic + potential energy beyond the tank motion's work, as a fraction
+    /// of the start energy, over the output times (≤ 0 for a dissipative run).
+    pub max_energy_growth: f64,
     /// Why a health check stopped the run, if one did; the files hold the healthy part.
     pub failure: Option<String>,
     pub effects: Vec<String>,
@@ -135,8 +138,9 @@ pub fn run_observed(
         observe(&sim);
         pending.next();
     }
-    let health = Health::new(case, &sim);
+    let mut health = Health::new(case, &sim);
     let mut failure = None;
+    let mut max_energy_growth = 0.0f64;
     let mut k = 1u64;
     let interrupted = 'run: loop {
         // Output times are k · interval, computed from k so that rounding does not accumulate.
@@ -145,7 +149,14 @@ pub fn run_observed(
             if t >= target || same(t, target) {
                 break;
             }
-            let stopped = sim.advance_to(t, &mut progress).is_break();
+            let stopped = sim
+                .advance_to(t, |s| {
+                    health.after_step(s);
+                    progress(s)
+                })
+                .is_break();
+            max_energy_growth = max_energy_growth.max(health.energy_growth(&sim));
+            max_energy_growth = max_energy_growth.max(health.energy_growth(&sim));
             if let Err(message) = health.check(&sim) {
                 failure = Some(format!("at t = {:.6} s: {message}", sim.t));
                 break 'run false;
@@ -156,7 +167,13 @@ pub fn run_observed(
             observe(&sim);
             pending.next();
         }
-        let stopped = sim.advance_to(target, &mut progress).is_break();
+        let stopped = sim
+            .advance_to(target, |s| {
+                health.after_step(s);
+                progress(s)
+            })
+            .is_break();
+        max_energy_growth = max_energy_growth.max(health.energy_growth(&sim));
         if let Err(message) = health.check(&sim) {
             failure = Some(format!("at t = {:.6} s: {message}", sim.t));
             break false;
@@ -214,6 +231,7 @@ pub fn run_observed(
         particles_outside,
         particle_steps_per_second: sim.fluid.len() as f64 * sim.steps as f64 / wall_seconds,
         interrupted,
+        max_energy_growth,
         failure,
         effects: case.effect_names().iter().map(|s| s.to_string()).collect(),
         threads: rayon::current_num_threads(),

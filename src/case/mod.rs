@@ -450,6 +450,15 @@ fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
             format!("must lie in (0, 1), got {}", s.health.min_dt_fraction),
         ));
     }
+    if !(s.health.energy_growth > 0.0 && s.health.energy_growth.is_finite()) {
+        return Err(invalid(
+            "health.energy_growth",
+            format!(
+                "must be a positive fraction, got {}",
+                s.health.energy_growth
+            ),
+        ));
+    }
     for (k, r) in s.references.iter().enumerate() {
         if !s.probes.iter().any(|p| p.name == r.probe) {
             return Err(invalid(

@@ -41,6 +41,9 @@ pub struct HealthSpec {
     pub density_band: f64,
     /// The run stops if dt falls below this fraction of its value at t = 0.
     pub min_dt_fraction: f64,
+    /// Largest growth of kinetic + potential energy beyond the tank motion's work, as a
+    /// fraction of the start energy.
+    pub energy_growth: f64,
 }
 
 impl Default for HealthSpec {
@@ -48,6 +51,7 @@ impl Default for HealthSpec {
         Self {
             density_band: 0.1,
             min_dt_fraction: 0.01,
+            energy_growth: 0.01,
         }
     }
 }

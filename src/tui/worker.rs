@@ -297,6 +297,7 @@ impl Solver {
         }
         // The same checks as a headless run, at every step: the explorer is where people poke
         // at settings that break things.
+        run.health.after_step(&run.sim);
         if let Err(e) = run.health.check(&run.sim) {
             let e = blow_up_message(&run.sim, &e);
             self.fail(e);

@@ -1,0 +1,181 @@
+//! The stability suite: the hard cases run through their violent phases (impacts, overturning,
+//! plunging, roof hits) and must stay sane. Every run asserts the health checks that stop a
+//! run (no non-finite value, no particle deeper than dx/2 in a wall or obstacle, density inside
+//! the case's band at every step, no collapsing dt, energy not growing beyond the tank's work
+//! by more than 1%), plus mass exact and no particle outside the fluid domain at the end.
+//!
+//! Coarse resolutions run by default (they fit CI's budget); the finer ones run with
+//! `cargo test --release --test stability -- --ignored`.
+
+mod common;
+
+use common::{assert_conserved, case_path};
+use sphlab::case::Case;
+use sphlab::run::{RunOutput, run};
+use std::ops::ControlFlow;
+
+/// A shipped case, optionally edited into a harder variant, at spacing `dx`.
+fn variant(name: &str, tag: &str, edit: impl Fn(String) -> String, dx: f64) -> Case {
+    let path = case_path(name);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let edited = edit(text.clone());
+    assert!(
+        tag.is_empty() || edited != text,
+        "{tag}: the edit changed nothing"
+    );
+    let dir = std::env::temp_dir().join(format!("sphlab_stability_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let data = path.parent().unwrap().join("data");
+    let file = dir.join(format!("{name}{tag}.toml"));
+    std::fs::write(
+        &file,
+        edited.replace("file = \"data/", &format!("file = \"{}/", data.display())),
+    )
+    .unwrap();
+    Case::load(&file).unwrap().with_dx(dx).unwrap()
+}
+
+fn same(text: String) -> String {
+    text
+}
+
+/// Runs to `until` and asserts everything the suite promises; prints one table row.
+fn survives(case: &Case, until: f64) -> RunOutput {
+    let out = run(case, until, |_| ControlFlow::Continue(()));
+    let s = &out.summary;
+    eprintln!(
+        "| {} | {} | {} | {:.3} | {:.2}% ({:+.3} at t = {:.3} s) | {:.3}% | {} |",
+        s.case,
+        s.dx,
+        s.fluid_particles,
+        s.sim_seconds,
+        100.0 * s.max_density_error,
+        s.worst_density.deviation,
+        s.worst_density.t,
+        100.0 * s.max_energy_growth,
+        s.failure.as_deref().unwrap_or("healthy")
+    );
+    assert_eq!(s.failure, None, "{}: a health check failed", s.case);
+    assert!((s.sim_seconds - until).abs() < 1e-9, "stopped early");
+    assert_conserved(&out);
+    // The health checks enforce these during the run; assert them on the record too so that a
+    // weakened check cannot pass silently.
+    assert!(s.max_density_error <= case.spec.health.density_band);
+    // K + P may rise a little above its start without any fault: the hydrostatic column
+    // starts compressed, and releasing that elastic energy (≈ g H / c0² ≈ 0.5% of the potential
+    // energy for the dam break) feeds the motion. 1% is the issue's bound.
+    assert!(
+        s.max_energy_growth <= 0.01,
+        "energy grew by {}",
+        s.max_energy_growth
+    );
+    out
+}
+
+fn taller_obstacle(t: String) -> String {
+    // Twice as tall: the tongue is thrown higher and lands further, harder.
+    t.replace("y = [0.0, 0.048]", "y = [0.0, 0.096]")
+}
+
+fn stronger_sloshing(t: String) -> String {
+    // Twice the forcing amplitude: earlier and harder roof impacts, at about twice the speeds,
+    // so c0 doubles too to keep the Mach number of the case. The roof impacts are then water
+    // hammers like the dam breaks' (measured: +11.6% in the corner at L = 6.7 mm), so the variant
+    // declares the dam breaks' band.
+    t.replace("amplitude = 0.0075", "amplitude = 0.015")
+        .replace("amplitude = -0.0075", "amplitude = -0.015")
+        .replace("max_speed = 1.085", "max_speed = 2.17")
+        + "\n[health]\ndensity_band = 0.3\n"
+}
+
+fn taller_column(t: String) -> String {
+    // A 4L column (0.584 m): a front of up to 2·sqrt(g·4L) = 4.8 m/s, so c0 follows the speed,
+    // and walls twice as tall keep the twice as high splash in.
+    t.replace("y = [0.0, 0.292]", "y = [0.0, 0.584]")
+        .replace("max_speed = 2.394", "max_speed = 3.385")
+        .replace("height = 1.2 ", "height = 2.4 ")
+}
+
+#[test]
+fn dam_break_to_2s() {
+    for dx in [0.0073, 0.00487] {
+        survives(&variant("dam_break", "", same, dx), 2.0);
+    }
+}
+
+#[test]
+fn dam_break_obstacle_to_1_5s() {
+    for dx in [0.0073, 0.00487] {
+        survives(&variant("dam_break_obstacle", "", same, dx), 1.5);
+    }
+}
+
+#[test]
+fn sloshing_to_4s() {
+    for dx in [0.01, 0.0067] {
+        survives(&variant("sloshing", "", same, dx), 4.0);
+    }
+}
+
+#[test]
+fn taller_column_to_2s() {
+    for dx in [0.0073, 0.00487] {
+        survives(&variant("dam_break", "_tall", taller_column, dx), 2.0);
+    }
+}
+
+#[test]
+#[ignore = "known failure (issue 6): late in the run, slow water on the tall obstacle's top \
+            sinks more than dx/2 into it (L/20: 3.7 mm at t = 1.36 s; L/30: 2.6 mm at 1.50 s)"]
+fn taller_obstacle_to_1_5s() {
+    // Where the fluid pressure is near zero (a thin layer resting on the obstacle), the Adami
+    // wall pressure has nothing to extrapolate and the kernel gradient fades at short range, so
+    // gravity presses particles between the wall particles. Needs a short-range wall repulsion
+    // or a boundary with a kinematic condition; kept here as the failing case to fix.
+    for dx in [0.00487, 0.00365] {
+        survives(
+            &variant("dam_break_obstacle", "_tall", taller_obstacle, dx),
+            1.5,
+        );
+    }
+}
+
+#[test]
+fn stronger_sloshing_to_4s() {
+    for dx in [0.01, 0.0067] {
+        survives(&variant("sloshing", "_strong", stronger_sloshing, dx), 4.0);
+    }
+}
+
+#[test]
+fn still_water_at_rest_after_5s() {
+    let case = variant("still_water", "", same, 0.01);
+    let out = survives(&case, 5.0);
+    // 1% of sqrt(g H), the scale of any motion a wave of the tank's depth would have.
+    let limit = 0.01 * (9.81f64 * 0.12).sqrt();
+    let v_max = out
+        .sim
+        .fluid
+        .vel
+        .iter()
+        .map(|v| v.length())
+        .fold(0.0, f64::max);
+    assert!(
+        v_max < limit,
+        "max speed {v_max} m/s after 5 s, limit {limit}"
+    );
+}
+
+#[test]
+#[ignore = "fine resolutions: several minutes; run with --ignored"]
+fn fine_resolutions() {
+    let dx_dam = 0.00365;
+    survives(&variant("dam_break", "", same, dx_dam), 2.0);
+    survives(&variant("dam_break_obstacle", "", same, dx_dam), 1.5);
+    survives(&variant("dam_break", "_tall", taller_column, dx_dam), 2.0);
+    survives(&variant("sloshing", "", same, 0.005), 4.0);
+    survives(
+        &variant("sloshing", "_strong", stronger_sloshing, 0.005),
+        4.0,
+    );
+}
