@@ -13,9 +13,10 @@
 //! Euler for sound waves and grow without bound.
 
 use super::effects::{BodyForce, Tait};
-use super::neighbours::{CellGrid, CellSorter, CellStarts, permute};
+use super::neighbours::{CellGrid, CellSorter, CellStarts, permute, vec_bytes};
 use super::particles::{Fluid, Rates, Walls};
 use super::scheme::{self, Neighbourhood, PairEffects, Scheme};
+use super::timing::{Phase, PhaseTimes, StepClock};
 use glam::DVec2;
 use rayon::prelude::*;
 use std::ops::ControlFlow;
@@ -51,6 +52,28 @@ pub struct DensityExtreme {
     pub id: u32,
     pub pos: DVec2,
     pub t: f64,
+}
+
+/// Bytes held by the solver's vectors (capacities), by owner: what a simulation costs in memory
+/// besides the allocator's and the process's overheads.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct MemoryUse {
+    /// Positions, velocities, densities, pressures and ids of the fluid.
+    pub fluid: usize,
+    /// Wall particles: positions, masses, pressures, densities, ghost velocities.
+    pub walls: usize,
+    /// dv/dt and dρ/dt.
+    pub rates: usize,
+    /// Cell starts of fluid and walls, and the sorter's keys, cursors and order.
+    pub neighbours: usize,
+    /// Permutation buffers.
+    pub scratch: usize,
+}
+
+impl MemoryUse {
+    pub fn total(&self) -> usize {
+        self.fluid + self.walls + self.rates + self.neighbours + self.scratch
+    }
 }
 
 /// A fluid and its walls advancing in time.
@@ -136,6 +159,31 @@ impl Simulation {
         &self.nb
     }
 
+    /// What the solver's vectors hold in memory now.
+    pub fn memory_use(&self) -> MemoryUse {
+        let f = &self.fluid;
+        let w = &self.walls;
+        MemoryUse {
+            fluid: vec_bytes(&f.pos)
+                + vec_bytes(&f.vel)
+                + vec_bytes(&f.rho)
+                + vec_bytes(&f.p)
+                + vec_bytes(&f.id),
+            walls: vec_bytes(&w.pos)
+                + vec_bytes(&w.mass)
+                + vec_bytes(&w.p)
+                + vec_bytes(&w.rho)
+                + vec_bytes(&w.ghost_vel),
+            rates: vec_bytes(&self.rates.acc) + vec_bytes(&self.rates.drho),
+            neighbours: vec_bytes(&self.nb.fluid_cells.start)
+                + vec_bytes(&self.nb.wall_cells.start)
+                + self.sorter.heap_bytes(),
+            scratch: vec_bytes(&self.scratch_vec)
+                + vec_bytes(&self.scratch_f64)
+                + vec_bytes(&self.scratch_u32),
+        }
+    }
+
     /// dv/dt and dρ/dt of the current state's last evaluation.
     pub fn rates(&self) -> &Rates {
         &self.rates
@@ -143,26 +191,45 @@ impl Simulation {
 
     /// Advances one time step dt (chosen at the end of the previous step).
     pub fn step(&mut self) {
+        self.step_with(&mut ());
+    }
+
+    /// [`Simulation::step`], adding the time spent in each phase to `times` (for `sphlab bench`).
+    /// The numbers are the same as an untimed step's, bit for bit.
+    pub fn step_timed(&mut self, times: &mut PhaseTimes) {
+        self.step_with(times);
+    }
+
+    #[inline(always)]
+    fn step_with<C: StepClock>(&mut self, clock: &mut C) {
+        clock.start();
         let dt = self.dt;
         let half = 0.5 * dt;
         self.drift_half(half, true);
+        clock.lap(Phase::Integrate);
         self.sort_fluid();
+        clock.lap(Phase::Sort);
         self.t += half;
-        self.forces();
+        self.forces_with(clock);
         let Fluid { vel, .. } = &mut self.fluid;
         vel.par_iter_mut()
             .zip(self.rates.acc.par_iter())
             .for_each(|(v, a)| *v += dt * *a);
         self.drift_half(half, false);
         self.t += half;
+        clock.lap(Phase::Integrate);
         self.sort_fluid();
+        clock.lap(Phase::Sort);
         self.density_rate();
+        clock.lap(Phase::DensityRate);
         let Fluid { rho, .. } = &mut self.fluid;
         rho.par_iter_mut()
             .zip(self.rates.drho.par_iter())
             .for_each(|(r, d)| *r += half * *d);
         self.steps += 1;
+        clock.lap(Phase::Integrate);
         self.finish_step();
+        clock.lap(Phase::TimeStep);
     }
 
     /// Steps until t reaches `target`, shortening the last step to land on it exactly.
@@ -213,14 +280,24 @@ impl Simulation {
     }
 
     fn forces(&mut self) {
+        self.forces_with(&mut ());
+    }
+
+    /// Pressures (fluid and walls), then accelerations: the scheme's force pass in two timed parts.
+    #[inline(always)]
+    fn forces_with<C: StepClock>(&mut self, clock: &mut C) {
         let body = self.config.body.at(self.t);
-        self.scheme.forces(
+        self.scheme
+            .pressures(body, &self.nb, &mut self.fluid, &mut self.walls);
+        clock.lap(Phase::WallPressure);
+        self.scheme.accelerations(
             body,
             &self.nb,
-            &mut self.fluid,
-            &mut self.walls,
+            &self.fluid,
+            &self.walls,
             &mut self.rates.acc,
         );
+        clock.lap(Phase::Forces);
     }
 
     fn density_rate(&mut self) {

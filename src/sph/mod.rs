@@ -7,8 +7,10 @@ pub mod kernel;
 pub mod neighbours;
 pub mod particles;
 pub mod scheme;
+pub mod timing;
 pub mod walls;
 
-pub use integrator::{DensityExtreme, RunStats, Simulation, SolverConfig};
+pub use integrator::{DensityExtreme, MemoryUse, RunStats, Simulation, SolverConfig};
 pub use particles::{Fluid, Walls};
 pub use scheme::{KernelKind, PairEffects};
+pub use timing::{Phase, PhaseTimes};

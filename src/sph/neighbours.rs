@@ -88,6 +88,11 @@ pub struct CellSorter {
 }
 
 impl CellSorter {
+    /// Bytes its buffers hold (their capacity).
+    pub fn heap_bytes(&self) -> usize {
+        vec_bytes(&self.keys) + vec_bytes(&self.cursor) + vec_bytes(&self.order)
+    }
+
     /// Fills `cells` and `self.order` for the positions `pos`.
     pub fn sort(&mut self, grid: &CellGrid, pos: &[DVec2], cells: &mut CellStarts) {
         let n_cells = grid.cell_count();
@@ -112,6 +117,11 @@ impl CellSorter {
             *slot += 1;
         }
     }
+}
+
+/// Bytes a vector holds: its capacity, not its length.
+pub fn vec_bytes<T>(v: &Vec<T>) -> usize {
+    v.capacity() * std::mem::size_of::<T>()
 }
 
 /// Reorders `data` by `order` (new[k] = old[order[k]]) through a scratch buffer.

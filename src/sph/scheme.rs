@@ -57,6 +57,21 @@ pub trait Scheme: Send + Sync {
         fluid: &mut Fluid,
         walls: &mut Walls,
         acc: &mut [DVec2],
+    ) {
+        self.pressures(body, nb, fluid, walls);
+        self.accelerations(body, nb, fluid, walls, acc);
+    }
+    /// The first part of [`Scheme::forces`]: fluid pressures from the equation of state, then wall
+    /// pressures (and no-slip ghost velocities) extrapolated from the fluid.
+    fn pressures(&self, body: DVec2, nb: &Neighbourhood, fluid: &mut Fluid, walls: &mut Walls);
+    /// The second part of [`Scheme::forces`]: dv/dt of every fluid particle from the pressures.
+    fn accelerations(
+        &self,
+        body: DVec2,
+        nb: &Neighbourhood,
+        fluid: &Fluid,
+        walls: &Walls,
+        acc: &mut [DVec2],
     );
     /// Writes dρ/dt of every fluid particle.
     fn density_rate(
@@ -163,14 +178,7 @@ where
     VW: MomentumTerm,
     D: DensityTerm,
 {
-    fn forces(
-        &self,
-        body: DVec2,
-        nb: &Neighbourhood,
-        fluid: &mut Fluid,
-        walls: &mut Walls,
-        acc: &mut [DVec2],
-    ) {
+    fn pressures(&self, body: DVec2, nb: &Neighbourhood, fluid: &mut Fluid, walls: &mut Walls) {
         let eos = self.eos;
         fluid
             .p
@@ -178,7 +186,16 @@ where
             .zip(fluid.rho.par_iter())
             .for_each(|(p, &rho)| *p = eos.pressure(rho));
         walls::extrapolate(&self.kernel, self.support2, &eos, body, nb, fluid, walls);
-        let (fluid, walls) = (&*fluid, &*walls);
+    }
+
+    fn accelerations(
+        &self,
+        body: DVec2,
+        nb: &Neighbourhood,
+        fluid: &Fluid,
+        walls: &Walls,
+        acc: &mut [DVec2],
+    ) {
         acc.par_iter_mut()
             .enumerate()
             .for_each(|(i, a)| *a = body + self.acceleration(i, nb, fluid, walls));
