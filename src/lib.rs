@@ -4,8 +4,9 @@
 //! [`probes`] measure them, [`health`] checks them, [`output`] writes them and [`render`] draws
 //! them from [`snapshot`] copies. [`theory`] holds the independent references (linear sloshing,
 //! experimental datasets) that results are compared with. [`tui`] is the terminal explorer that
-//! `sphlab` opens without arguments.
+//! `sphlab` opens without arguments; [`bench`] measures what the solver's time steps cost.
 
+pub mod bench;
 pub mod case;
 pub mod health;
 pub mod output;

@@ -124,6 +124,41 @@ enum Command {
         /// Case to load at start: a file, or the name of a case in ./cases.
         case: Option<String>,
     },
+    /// Measure the solver: time per step by phase (neighbour sort, wall pressure, forces, density
+    /// rate, integration, dt, probes), particle-steps and neighbour pairs per second, memory per
+    /// particle, at each spacing and thread count; then the fitted exponent of time per step
+    /// against N and the parallel efficiency. Prints a table and writes OUT/bench.json.
+    Bench {
+        /// Case file, or the name of a case in ./cases.
+        #[arg(default_value = "dam_break")]
+        case: String,
+        /// Comma-separated particle spacings in metres [default: ~5k, 20k, 80k fluid particles].
+        #[arg(long, value_name = "DX1,DX2,...", allow_hyphen_values = true)]
+        dx_list: Option<String>,
+        /// Measured steps per configuration [default: 10 million particle-steps' worth, 20-2000].
+        #[arg(long, value_name = "N", allow_hyphen_values = true)]
+        steps: Option<String>,
+        /// Untimed steps before measuring.
+        #[arg(
+            long,
+            value_name = "N",
+            default_value = "20",
+            allow_hyphen_values = true
+        )]
+        warmup: String,
+        /// Comma-separated thread counts.
+        #[arg(
+            long,
+            value_name = "N1,N2,...",
+            default_value = "1,2",
+            alias = "threads",
+            allow_hyphen_values = true
+        )]
+        threads_list: String,
+        /// Output folder for bench.json [default: out/bench].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// List the cases in a folder with their one-line descriptions.
     Cases {
         /// Folder of case files.
@@ -176,6 +211,33 @@ fn main() -> ExitCode {
             threads,
         }),
         Command::Cases { dir } => list_cases(&dir),
+        Command::Bench {
+            case,
+            dx_list,
+            steps,
+            warmup,
+            threads_list,
+            out,
+        } => {
+            let result = load_case(&case, None).and_then(|c| {
+                let o = sphlab::bench::Options::parse(
+                    &c,
+                    dx_list.as_deref(),
+                    steps.as_deref(),
+                    &warmup,
+                    &threads_list,
+                    out,
+                )?;
+                Ok((c, o))
+            });
+            match result
+                .map_err(|e| (BAD_INPUT, e))
+                .and_then(|(c, o)| sphlab::bench::main(&c, &o))
+            {
+                Ok(()) => ExitCode::SUCCESS,
+                Err((code, e)) => fail(code, &e),
+            }
+        }
     }
 }
 

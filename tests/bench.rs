@@ -1,0 +1,129 @@
+//! `sphlab bench`: a tiny configuration runs and writes a complete bench.json; bad arguments are
+//! refused with one line and exit code 2.
+
+use std::process::Command;
+
+fn sphlab(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_sphlab"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn positive(v: &serde_json::Value, path: &str) -> f64 {
+    let x = v
+        .pointer(path)
+        .and_then(serde_json::Value::as_f64)
+        .unwrap_or_else(|| panic!("bench.json lacks the number {path}: {v}"));
+    assert!(x.is_finite() && x > 0.0, "{path} = {x}");
+    x
+}
+
+#[test]
+fn tiny_bench_writes_bench_json() {
+    let dir = std::env::temp_dir().join(format!("sphlab_bench_{}", std::process::id()));
+    let (code, stdout, stderr) = sphlab(&[
+        "bench",
+        "dam_break",
+        "--dx-list",
+        "0.02,0.014",
+        "--steps",
+        "5",
+        "--warmup",
+        "3",
+        "--threads-list",
+        "1,2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("parallel efficiency"), "{stdout}");
+    assert!(stdout.contains("time per step ∝ N^"), "{stdout}");
+    let text = std::fs::read_to_string(dir.join("bench.json")).expect("bench.json written");
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["case"], "dam_break");
+    let configs = v["configs"].as_array().unwrap();
+    assert_eq!(configs.len(), 4, "2 spacings × 2 thread counts");
+    for (k, c) in configs.iter().enumerate() {
+        assert_eq!(c["steps"], 5);
+        assert_eq!(c["threads"], if k % 2 == 0 { 1 } else { 2 });
+        for path in [
+            "/fluid_particles",
+            "/wall_particles",
+            "/dt_mean",
+            "/seconds_per_step_mean/sort",
+            "/seconds_per_step_mean/wall_pressure",
+            "/seconds_per_step_mean/forces",
+            "/seconds_per_step_mean/density_rate",
+            "/seconds_per_step_mean/integrate",
+            "/seconds_per_step_mean/time_step",
+            "/seconds_per_step_median/forces",
+            "/step_seconds/mean",
+            "/step_seconds/median",
+            "/probes/seconds_per_sample",
+            "/probes/seconds_per_step",
+            "/particle_steps_per_second",
+            "/pairs/fluid_fluid",
+            "/pairs/fluid_wall",
+            "/pairs/evaluations_per_step",
+            "/pair_evaluations_per_second",
+            "/forces_pairs_per_second",
+            "/density_pairs_per_second",
+            "/memory/solver_bytes_per_fluid_particle",
+        ] {
+            positive(c, path);
+        }
+        // Phase means add up to the mean step.
+        let sum: f64 = [
+            "sort",
+            "wall_pressure",
+            "forces",
+            "density_rate",
+            "integrate",
+            "time_step",
+        ]
+        .iter()
+        .map(|p| c["seconds_per_step_mean"][p].as_f64().unwrap())
+        .sum();
+        let mean = c["step_seconds"]["mean"].as_f64().unwrap();
+        assert!(
+            (sum - mean).abs() <= 1e-9 * mean.max(1.0),
+            "{sum} vs {mean}"
+        );
+    }
+    // Same state on 1 and 2 threads: same pair counts.
+    assert_eq!(configs[0]["pairs"], configs[1]["pairs"]);
+    let exponents = v["exponents"].as_array().unwrap();
+    assert_eq!(exponents.len(), 2);
+    assert!(exponents[0]["exponent"].as_f64().unwrap().is_finite());
+    let eff = v["parallel_efficiency"].as_array().unwrap();
+    assert_eq!(eff.len(), 2);
+    positive(&eff[0], "/efficiency");
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn bad_bench_arguments_exit_2_with_one_line() {
+    for args in [
+        &["bench", "--dx-list", "0"][..],
+        &["bench", "--dx-list", "-0.01"],
+        &["bench", "--dx-list", "0.01,abc"],
+        &["bench", "--steps", "0"],
+        &["bench", "--steps", "-3"],
+        &["bench", "--threads-list", "0"],
+        &["bench", "no_such_case"],
+    ] {
+        let (code, _, stderr) = sphlab(args);
+        assert_eq!(code, 2, "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+        let lines: Vec<&str> = stderr.lines().collect();
+        assert_eq!(lines.len(), 1, "{args:?}: {stderr}");
+        assert!(lines[0].starts_with("error: "), "{args:?}: {stderr}");
+    }
+}
