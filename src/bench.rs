@@ -259,13 +259,23 @@ pub struct Config {
     /// (fluid_fluid + fluid_wall) / mean density-rate phase.
     pub density_pairs_per_second: f64,
     pub memory: Memory,
+    /// CPU time this process got during the measured steps over threads × wall time: well below
+    /// 1 means other work on the machine took our cores (rayon's idle threads also spin, so
+    /// near 1 does not prove that every thread worked). None when the measured steps took under
+    /// half a second (too short for 10 ms CPU ticks).
+    pub cpu_share: Option<f64>,
+    /// The machine's 1-minute load average before and after the measured steps.
+    pub load_average: Option<[f64; 2]>,
 }
 
 /// Time per step against N, T ∝ N^exponent, least squares in log–log over the resolutions.
 #[derive(Clone, Debug, Serialize)]
 pub struct Exponent {
     pub threads: usize,
+    /// From the median steps.
     pub exponent: f64,
+    /// From the fastest step of each size: the least disturbed by other work.
+    pub exponent_fastest_steps: f64,
     pub sizes: usize,
 }
 
@@ -277,6 +287,8 @@ pub struct Efficiency {
     pub threads: usize,
     /// Of the median step.
     pub efficiency: f64,
+    /// Of the fastest step.
+    pub efficiency_fastest_steps: f64,
     /// Of each phase's mean.
     pub per_phase: PerPhase,
 }
@@ -322,15 +334,19 @@ pub fn run(
         .threads
         .iter()
         .filter_map(|&threads| {
-            let points: Vec<(f64, f64)> = configs
-                .iter()
-                .filter(|c| c.threads == threads)
-                .map(|c| (c.fluid_particles as f64, c.step_seconds.median))
-                .collect();
-            fit_exponent(&points).map(|exponent| Exponent {
+            let points = |f: fn(&StepSeconds) -> f64| -> Vec<(f64, f64)> {
+                configs
+                    .iter()
+                    .filter(|c| c.threads == threads)
+                    .map(|c| (c.fluid_particles as f64, f(&c.step_seconds)))
+                    .collect()
+            };
+            let median = points(|s| s.median);
+            Some(Exponent {
                 threads,
-                exponent,
-                sizes: points.len(),
+                exponent: fit_exponent(&median)?,
+                exponent_fastest_steps: fit_exponent(&points(|s| s.min))?,
+                sizes: median.len(),
             })
         })
         .collect();
@@ -343,6 +359,7 @@ pub fn run(
                 fluid_particles: c.fluid_particles,
                 threads: c.threads,
                 efficiency: one.step_seconds.median / (p * c.step_seconds.median),
+                efficiency_fastest_steps: one.step_seconds.min / (p * c.step_seconds.min),
                 per_phase: PerPhase::from_fn(|ph| {
                     one.seconds_per_step_mean.get(ph) / (p * c.seconds_per_step_mean.get(ph))
                 }),
@@ -370,6 +387,7 @@ fn measure(
     opts: &Options,
     log: &mut impl FnMut(&str),
 ) -> Result<Config, (u8, String)> {
+    release_free_memory();
     let rss_before = proc_status_bytes("VmRSS");
     // Linux: writing 5 to clear_refs resets VmHWM to the current RSS.
     let peak_reset = std::fs::write("/proc/self/clear_refs", "5").is_ok();
@@ -391,11 +409,21 @@ fn measure(
     let pairs = count_pairs(&sim);
     let t_start = sim.t;
     let mut per_step = Vec::with_capacity(steps as usize);
+    let load_before = load_average();
+    let cpu_before = process_cpu_seconds();
+    let started = Instant::now();
     for _ in 0..steps {
         let mut times = PhaseTimes::default();
         sim.step_timed(&mut times);
         per_step.push(times);
     }
+    let wall = started.elapsed().as_secs_f64();
+    // CPU time comes in 10 ms ticks: only say something over half a second or more.
+    let cpu_share = cpu_before
+        .zip(process_cpu_seconds())
+        .filter(|_| wall >= 0.5)
+        .map(|(a, b)| (b - a) / (wall * threads as f64));
+    let load = load_before.zip(load_average()).map(|(a, b)| [a, b]);
     let t_end = sim.t;
     health
         .check(&sim)
@@ -455,6 +483,8 @@ fn measure(
         forces_pairs_per_second: local / mean.forces,
         density_pairs_per_second: local / mean.density_rate,
         memory,
+        cpu_share,
+        load_average: load,
     })
 }
 
@@ -551,6 +581,40 @@ fn median(values: impl Iterator<Item = f64>) -> f64 {
     }
 }
 
+/// Hands the allocator's free pages back to the system, so that resident memory measured next
+/// is not hidden in what an earlier configuration freed (glibc keeps freed heap memory).
+fn release_free_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        unsafe extern "C" {
+            fn malloc_trim(pad: usize) -> std::ffi::c_int;
+        }
+        // SAFETY: malloc_trim only returns free memory of glibc's arenas to the kernel.
+        unsafe {
+            malloc_trim(0);
+        }
+    }
+}
+
+/// User + system CPU time of this process so far (Linux /proc/self/stat, in USER_HZ = 100 ticks).
+fn process_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the command name in parentheses: state is field 3, utime 14, stime 15.
+    let rest: Vec<&str> = stat.rsplit_once(')')?.1.split_whitespace().collect();
+    let ticks: f64 = rest.get(11)?.parse::<f64>().ok()? + rest.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
+/// The machine's 1-minute load average (Linux).
+fn load_average() -> Option<f64> {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()?
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
+}
+
 /// A field of /proc/self/status in bytes (Linux; None elsewhere).
 fn proc_status_bytes(key: &str) -> Option<i64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
@@ -573,7 +637,7 @@ pub fn table(r: &Report) -> String {
     writeln!(
         s,
         "{:>8} {:>6} {:>6} {:>3} {:>5} | {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} | {:>7} {:>7} {:>7} \
-         | {:>7} {:>7} {:>7} | {:>5} {:>5}",
+         | {:>7} {:>7} {:>7} | {:>5} {:>5} | {:>4}",
         "dx",
         "fluid",
         "walls",
@@ -592,7 +656,8 @@ pub fn table(r: &Report) -> String {
         "Mpair/s",
         "nb/part",
         "B/p",
-        "B/pRSS"
+        "B/pRSS",
+        "cpu%"
     )
     .unwrap();
     for c in &r.configs {
@@ -605,7 +670,7 @@ pub fn table(r: &Report) -> String {
         writeln!(
             s,
             "{:>8} {:>6} {:>6} {:>3} {:>5} | {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} | \
-             {:>7.3} {:>7.3} {:>7.3} | {:>7.2} {:>7.1} {:>7.1} | {:>5.0} {:>5}",
+             {:>7.3} {:>7.3} {:>7.3} | {:>7.2} {:>7.1} {:>7.1} | {:>5.0} {:>5} | {:>4}",
             format!("{}", c.dx),
             c.fluid_particles,
             c.wall_particles,
@@ -624,7 +689,9 @@ pub fn table(r: &Report) -> String {
             c.pair_evaluations_per_second / 1e6,
             c.pairs.fluid_fluid_per_particle + c.pairs.fluid_wall_per_particle,
             c.memory.solver_bytes_per_fluid_particle,
-            rss
+            rss,
+            c.cpu_share
+                .map_or("-".to_string(), |x| format!("{:.0}", 100.0 * x))
         )
         .unwrap();
     }
@@ -632,14 +699,16 @@ pub fn table(r: &Report) -> String {
         s,
         "(total excludes probes; Mpst/s = million particle-steps/s and Mpair/s = million pair \
          evaluations/s, both from the median step; nb/part = neighbours per fluid particle; B/p = \
-         bytes per fluid particle in the solver's vectors, B/pRSS = peak resident growth)"
+         bytes per fluid particle in the solver's vectors, B/pRSS = peak resident growth; cpu% = \
+         CPU time we got / (threads × wall): well below 100, other work took our cores)"
     )
     .unwrap();
     for e in &r.exponents {
         writeln!(
             s,
-            "time per step ∝ N^{:.3} on {} thread(s) (least squares in log-log over {} sizes)",
-            e.exponent, e.threads, e.sizes
+            "time per step ∝ N^{:.3} on {} thread(s) (least squares in log-log over {} sizes; \
+             N^{:.3} from the fastest steps)",
+            e.exponent, e.threads, e.sizes, e.exponent_fastest_steps
         )
         .unwrap();
     }
@@ -647,12 +716,13 @@ pub fn table(r: &Report) -> String {
         let p = &e.per_phase;
         writeln!(
             s,
-            "parallel efficiency T1/({}·T{}) at {} particles: {:.2} (sort {:.2}, walls {:.2}, \
-             forces {:.2}, density {:.2}, integrate {:.2}, dt {:.2})",
+            "parallel efficiency T1/({}·T{}) at {} particles: {:.2} (fastest steps {:.2}; phase \
+             means: sort {:.2}, walls {:.2}, forces {:.2}, density {:.2}, integrate {:.2}, dt {:.2})",
             e.threads,
             e.threads,
             e.fluid_particles,
             e.efficiency,
+            e.efficiency_fastest_steps,
             p.sort,
             p.wall_pressure,
             p.forces,
