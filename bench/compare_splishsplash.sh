@@ -1,0 +1,117 @@
+#!/bin/bash
+# Side-by-side timing on this machine, in one session: SPlisHSPlasH (its PyPI wheel, WCSPH and
+# DFSPH) and `sphlab run` on the 2D Koshizuka & Oka dam break at the same spacing dx = L/N, to the
+# same time, on the same number of threads. Not part of CI: it installs a Python package and takes
+# several minutes (at N = 80 on 2 cores: SPlisHSPlasH WCSPH ~80 s, DFSPH ~16 s, sphlab ~2 min
+# before issue 7's optimisations).
+#
+# usage: bench/compare_splishsplash.sh [OUTDIR]        (default OUTDIR: out/compare_splishsplash)
+# env:   N=80 (dx = 0.146/N)  TEND=0.4  THREADS=2  METHODS="0 4" (0 = WCSPH, 4 = DFSPH, "" = none)
+#        SPLASH_VENV=.peers/venv_splash (created on first use; .peers/ is ignored by git)
+#        SKIP_SPHLAB=1 to time only the peer
+#
+# Installs pysplishsplash 2.19.0 + numpy into SPLASH_VENV if it is not there (no compilation),
+# as ../shared/peers/setup_splishsplash.sh does; runs the peer with bench/splishsplash/run_splash.py
+# (a copy of ../shared/peers/run_splash.py, see its header). Times reported:
+#   process: the whole command, start to exit (both codes: set-up, stepping, output);
+#   stepping: SPlisHSPlasH's steps 2..n (what ../shared/notes/peers.md reports: boundary set-up
+#             and step 1 excluded, its per-step Python callback included); sphlab's run.json
+#             wall_seconds (set-up, stepping, probes, health checks).
+set -euo pipefail
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+cd "$ROOT"
+OUT=${1:-out/compare_splishsplash}
+N=${N:-80}
+TEND=${TEND:-0.4}
+THREADS=${THREADS:-2}
+METHODS=${METHODS-0 4}
+V=${SPLASH_VENV:-.peers/venv_splash}
+mkdir -p "$OUT"
+OUT=$(cd "$OUT" && pwd)
+
+now() { date +%s.%N; }
+
+preload() {
+    local site
+    site=$(ls -d "$V"/lib/python3*/site-packages)
+    # Importing pysplishsplash segfaults on these machines unless its bundled GL libraries are
+    # preloaded (../shared/peers/setup_splishsplash.sh).
+    echo "$(ls "$site"/pysplishsplash.libs/libGLdispatch-*.so* | head -1) $(ls "$site"/pysplishsplash.libs/libGLX-*.so* | head -1)"
+}
+
+splash_ok() {
+    [ -x "$V/bin/python" ] && LD_PRELOAD="$(preload 2>/dev/null)" "$V/bin/python" -c "import pysplishsplash" 2>/dev/null
+}
+
+if [ -n "$METHODS" ] && ! splash_ok; then
+    echo "installing pysplishsplash 2.19.0 into $V ..." >&2
+    rm -rf "$V"
+    python3 -m venv "$V"
+    "$V/bin/pip" install -q pysplishsplash==2.19.0 numpy
+    splash_ok || { echo "error: pysplishsplash installed but does not import" >&2; exit 1; }
+fi
+
+# Both codes run $THREADS threads on a machine that may be running other work: OpenMP's barriers
+# (SPlisHSPlasH) suffer far more than rayon's when a core is taken (measured here: WCSPH at N = 40
+# ran 20x slower on 2 threads than on 1 while another process held a core). Say so up front.
+LOAD=$(cut -d' ' -f1 /proc/loadavg 2>/dev/null || echo "?")
+echo "load average before: $LOAD (on $(nproc) cores)" >&2
+if python3 -c "import sys; sys.exit(0 if float('$LOAD') > 0.5 else 1)" 2>/dev/null; then
+    echo "warning: the machine is busy (load $LOAD): timings, SPlisHSPlasH's above all, will be slow" >&2
+fi
+
+DX=$(python3 -c "print(round(0.146 / $N, 9))")
+echo "dam break, dx = L/$N = $DX m, to t = $TEND s, $THREADS threads; results in $OUT" >&2
+
+if [ -z "${SKIP_SPHLAB:-}" ]; then
+    cargo build --release --quiet
+    echo "sphlab run dam_break --dx $DX --until $TEND --threads $THREADS" >&2
+    t0=$(now)
+    ./target/release/sphlab run dam_break --dx "$DX" --until "$TEND" --threads "$THREADS" \
+        --out "$OUT/sphlab"
+    t1=$(now)
+    python3 -c "print($t1 - $t0)" > "$OUT/sphlab/process_seconds"
+fi
+
+for M in $METHODS; do
+    name=$([ "$M" = 0 ] && echo wcsph || echo dfsph)
+    echo "SPlisHSPlasH method $M ($name), N = $N, OMP_NUM_THREADS=$THREADS" >&2
+    t0=$(now)
+    LD_PRELOAD="$(preload)" OMP_NUM_THREADS=$THREADS "$V/bin/python" bench/splishsplash/run_splash.py \
+        --method "$M" --N "$N" --tend "$TEND" --out "$OUT/splash_$name" > "$OUT/splash_$name.log" 2>&1 \
+        || { echo "error: SPlisHSPlasH $name failed, see $OUT/splash_$name.log" >&2; exit 1; }
+    t1=$(now)
+    python3 -c "print($t1 - $t0)" > "$OUT/splash_$name/process_seconds"
+done
+
+python3 - "$OUT" "$LOAD" "$(cut -d' ' -f1 /proc/loadavg 2>/dev/null || echo '?')" <<'PY' | tee "$OUT/summary.txt"
+import json, os, sys
+out = sys.argv[1]
+print("load average before %s, after %s" % (sys.argv[2], sys.argv[3]))
+rows = []
+def read(p):
+    return float(open(p).read())
+s = os.path.join(out, "sphlab")
+if os.path.exists(os.path.join(s, "run.json")):
+    r = json.load(open(os.path.join(s, "run.json")))
+    rows.append(("sphlab (WCSPH, f64)", r["fluid_particles"], r["wall_particles"], r["steps"],
+                 read(os.path.join(s, "process_seconds")), r["wall_seconds"], r["sim_seconds"]))
+for name in ("wcsph", "dfsph"):
+    d = os.path.join(out, "splash_" + name)
+    if os.path.exists(os.path.join(d, "info.json")):
+        i = json.load(open(os.path.join(d, "info.json")))
+        rows.append(("SPlisHSPlasH %s (f32)" % name.upper(), i["n_fluid"], i["n_boundary"],
+                     i["n_steps"], read(os.path.join(d, "process_seconds")), i["wall_steps_2_to_n"],
+                     i["t_end"]))
+print("%-24s %7s %6s %7s %10s %10s %8s %12s" % ("code", "fluid", "walls", "steps", "process s",
+                                            "stepping s", "t end", "Mpart-st/s"))
+for name, nf, nw, st, proc, stepping, tend in rows:
+    print("%-24s %7d %6d %7d %10.1f %10.1f %8.3f %12.2f" % (name, nf, nw, st, proc, stepping, tend,
+                                                        nf * st / stepping / 1e6))
+base = [r for r in rows if r[0].startswith("sphlab")]
+if base:
+    b = base[0]
+    for r in rows[1:]:
+        print("%s / sphlab: process %.2f, stepping %.2f, SPlisHSPlasH stepping / sphlab process %.2f"
+              % (r[0], r[4] / b[4], r[5] / b[5], r[5] / b[4]))
+PY
