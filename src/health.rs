@@ -4,6 +4,7 @@
 use crate::case::Case;
 use crate::case::schema::HealthSpec;
 use crate::case::setup::Domain;
+use crate::checkpoint::HealthState;
 use crate::sph::Simulation;
 use glam::DVec2;
 
@@ -31,6 +32,20 @@ impl Health {
             energy_start: mechanical_energy(sim),
             work: 0.0,
         }
+    }
+
+    /// What the checks have accumulated, for a checkpoint.
+    pub fn save(&self) -> HealthState {
+        HealthState {
+            energy_start: self.energy_start,
+            work: self.work,
+            dt_start: self.dt_start,
+        }
+    }
+
+    /// Takes up the accumulated state of a checkpointed run.
+    pub fn restore(&mut self, s: HealthState) {
+        (self.energy_start, self.work, self.dt_start) = (s.energy_start, s.work, s.dt_start);
     }
 
     /// Accumulates the work of the tank's motion over the step just taken (power at its end

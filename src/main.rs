@@ -71,6 +71,26 @@ enum Command {
             allow_hyphen_values = true
         )]
         width: String,
+        /// Save the full state into OUT/checkpoint.bin every SECONDS of simulated time (it is
+        /// always saved at the end, on Ctrl-C, and as the last healthy state if a health check
+        /// fails); `sphlab resume OUT` continues from it.
+        #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+        checkpoint_every: Option<f64>,
+    },
+    /// Continue a run from its checkpoint (see run --checkpoint-every), appending to its
+    /// probes.csv. The files end the same, bit for bit, as if the run had never stopped.
+    Resume {
+        /// The run's output folder, holding checkpoint.bin.
+        dir: PathBuf,
+        /// Simulated end time in seconds [default: the case's time.end].
+        #[arg(long, allow_hyphen_values = true)]
+        until: Option<f64>,
+        /// Keep saving checkpoints every SECONDS [default: only at the end and on Ctrl-C].
+        #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+        checkpoint_every: Option<f64>,
+        /// Worker threads [default: all cores]. Results are identical for any count.
+        #[arg(long)]
+        threads: Option<usize>,
     },
     /// Run a case and draw it: one PNG frame per requested time, the frames stacked in
     /// sequence.png (like the seed paper's Fig. 9), and the probe charts against experiments
@@ -184,13 +204,23 @@ fn main() -> ExitCode {
             vtk_every,
             color,
             width,
+            checkpoint_every,
         } => {
             let extras = match Extras::parse(frames_every, vtk_every, &color, &width) {
                 Ok(e) => e,
                 Err(e) => return fail(BAD_INPUT, &e),
             };
-            run(&case, dx, until, out, threads, extras)
+            if let Err(e) = positive_seconds("--checkpoint-every", checkpoint_every) {
+                return fail(BAD_INPUT, &e);
+            }
+            run(&case, dx, until, out, threads, extras, checkpoint_every)
         }
+        Command::Resume {
+            dir,
+            until,
+            checkpoint_every,
+            threads,
+        } => resume(&dir, until, checkpoint_every, threads),
         Command::Render {
             case,
             dx,
@@ -430,7 +460,8 @@ fn finish(case: &Case, s: &sphlab::run::RunSummary) -> ExitCode {
         return fail(
             1,
             &format!(
-                "{}: the run stopped {failure}; the results up to the last healthy sample are kept",
+                "{}: the run stopped {failure}; the results up to the last healthy sample are kept \
+                 (state in checkpoint.bin)",
                 case.path.display()
             ),
         );
@@ -541,6 +572,7 @@ fn run(
     out: Option<PathBuf>,
     threads: Option<usize>,
     extras: Extras,
+    checkpoint_every: Option<f64>,
 ) -> ExitCode {
     let case = match load_case(case_arg, dx) {
         Ok(c) => c,
@@ -569,6 +601,7 @@ fn run(
     for (dir, wanted) in [
         ("frames", !frame_times.is_empty()),
         ("vtk", !vtk_times.is_empty()),
+        ("", true),
     ] {
         if wanted && let Err(e) = std::fs::create_dir_all(out.join(dir)) {
             return fail(
@@ -594,7 +627,13 @@ fn run(
     observe_at.extend(&writer.vtk_times);
     let (bar, tick) = progress_bar(until);
     let result = pool.install(|| {
-        sphlab::run::run_observed(&case, until, &observe_at, tick, |sim| {
+        let options = sphlab::run::RunOptions {
+            observe_at: &observe_at,
+            // Always at the end, on Ctrl-C and (the last healthy state) on failure; also every
+            // --checkpoint-every seconds if asked.
+            checkpoint: Some((checkpoint_every.unwrap_or(f64::INFINITY), out.as_path())),
+        };
+        sphlab::run::run_with(&case, until, &options, tick, |sim| {
             writer.observe(&case, sim)
         })
     });
@@ -749,6 +788,82 @@ fn tui(case: Option<&str>) -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => fail(1, &e),
     }
+}
+
+fn positive_seconds(flag: &str, v: Option<f64>) -> Result<(), String> {
+    match v {
+        Some(v) if !(v.is_finite() && v > 0.0) => Err(format!(
+            "{flag} must be a positive number of seconds, got {v}"
+        )),
+        _ => Ok(()),
+    }
+}
+
+fn resume(
+    dir: &Path,
+    until: Option<f64>,
+    checkpoint_every: Option<f64>,
+    threads: Option<usize>,
+) -> ExitCode {
+    if let Err(e) = positive_seconds("--checkpoint-every", checkpoint_every) {
+        return fail(BAD_INPUT, &e);
+    }
+    let path = dir.join(sphlab::checkpoint::FILE);
+    let bytes = match std::fs::read(&path) {
+        Ok(b) => b,
+        Err(e) => {
+            return fail(
+                BAD_INPUT,
+                &format!(
+                    "cannot read {}: {e} (a run writes it with --checkpoint-every)",
+                    path.display()
+                ),
+            );
+        }
+    };
+    let checkpoint = match sphlab::checkpoint::Checkpoint::from_bytes(&bytes) {
+        Ok(c) => c,
+        Err(e) => return fail(BAD_INPUT, &format!("{}: {e}", path.display())),
+    };
+    let case =
+        match Case::load(Path::new(&checkpoint.case_path)).and_then(|c| c.with_dx(checkpoint.dx)) {
+            Ok(c) => c,
+            Err(e) => return fail(BAD_INPUT, &e.to_string()),
+        };
+    let until = until.unwrap_or(case.spec.time.end);
+    if !(until.is_finite() && until > 0.0) {
+        return fail(
+            BAD_INPUT,
+            &format!("--until must be a positive number of seconds, got {until}"),
+        );
+    }
+    let pool = match thread_pool(threads) {
+        Ok(p) => p,
+        Err((code, e)) => return fail(code, &e),
+    };
+    eprintln!("resuming {} at t = {} s", case.name(), checkpoint.solver.t);
+    announce(&case, until, pool.current_num_threads());
+    let (bar, tick) = progress_bar(until);
+    let options = sphlab::run::RunOptions {
+        observe_at: &[],
+        checkpoint: Some((checkpoint_every.unwrap_or(f64::INFINITY), dir)),
+    };
+    let result =
+        pool.install(|| sphlab::run::resume(&case, checkpoint, until, &options, tick, |_| {}));
+    bar.finish_and_clear();
+    let output = match result {
+        Ok(o) => o,
+        Err(e) => return fail(BAD_INPUT, &format!("{}: {e}", path.display())),
+    };
+    if let Err(e) = sphlab::output::write_results(dir, &output.series, &output.summary) {
+        return fail(
+            1,
+            &format!("cannot write results to {}: {e}", dir.display()),
+        );
+    }
+    report(&output.summary);
+    eprintln!("wrote {}/probes.csv and run.json", dir.display());
+    finish(&case, &output.summary)
 }
 
 fn list_cases(dir: &Path) -> ExitCode {

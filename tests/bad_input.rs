@@ -52,6 +52,8 @@ fn assert_rejected(path: &Path, field: &str, reason: &str) {
     );
     assert!(line.contains(field), "field {field} not named: {line}");
     assert!(line.contains(reason), "reason {reason:?} not given: {line}");
+    // Shown with --nocapture: the list of bad inputs and what each printed.
+    eprintln!("{line}");
 }
 
 #[test]

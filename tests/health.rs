@@ -43,5 +43,19 @@ fn leaving_the_density_band_stops_the_run_and_keeps_results() {
     assert!(rows > 2 && rows < 61, "{rows} rows: the healthy part only");
     let json = std::fs::read_to_string(dir.join("out/run.json")).unwrap();
     assert!(json.contains("\"failure\": \"at t ="), "{json}");
+    // The last healthy state is on disk, at the last sample written.
+    let bytes = std::fs::read(dir.join("out/checkpoint.bin")).unwrap();
+    let state = sphlab::checkpoint::Checkpoint::from_bytes(&bytes).unwrap();
+    let last_t: f64 = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(state.solver.t, last_t);
+    assert_eq!(state.series.times.len(), rows - 1);
     std::fs::remove_dir_all(dir).ok();
 }

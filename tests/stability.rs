@@ -44,15 +44,18 @@ fn survives(case: &Case, until: f64) -> RunOutput {
     let out = run(case, until, |_| ControlFlow::Continue(()));
     let s = &out.summary;
     eprintln!(
-        "| {} | {} | {} | {:.3} | {:.2}% ({:+.3} at t = {:.3} s) | {:.3}% | {} |",
-        s.case,
+        "| {} | {} | {} | {:.3} | {:.2}% ({:+.3} at t = {:.3} s) | {:.2} | {} | {:.3}% | {:.1} s | {} |",
+        case.path.file_stem().unwrap().to_string_lossy(),
         s.dx,
         s.fluid_particles,
         s.sim_seconds,
         100.0 * s.max_density_error,
         s.worst_density.deviation,
         s.worst_density.t,
+        s.dt_min / s.dt_start,
+        s.particles_outside,
         100.0 * s.max_energy_growth,
+        s.wall_seconds,
         s.failure.as_deref().unwrap_or("healthy")
     );
     assert_eq!(s.failure, None, "{}: a health check failed", s.case);
@@ -125,14 +128,12 @@ fn taller_column_to_2s() {
 }
 
 #[test]
-#[ignore = "known failure (issue 6): late in the run, slow water on the tall obstacle's top \
-            sinks more than dx/2 into it (L/20: 3.7 mm at t = 1.36 s; L/30: 2.6 mm at 1.50 s)"]
 fn taller_obstacle_to_1_5s() {
-    // Where the fluid pressure is near zero (a thin layer resting on the obstacle), the Adami
-    // wall pressure has nothing to extrapolate and the kernel gradient fades at short range, so
-    // gravity presses particles between the wall particles. Needs a short-range wall repulsion
-    // or a boundary with a kinematic condition; kept here as the failing case to fix.
-    for dx in [0.00487, 0.00365] {
+    // This variant found a leak: slow water pressed by gravity onto the obstacle's corner went
+    // between its wall particles (3.7 mm deep at L/20, t = 1.36 s), because the plain kernel
+    // gradient, and so the wall's push, fades to zero as two particles meet. Fluid–wall pairs
+    // now keep the gradient's peak magnitude inside its peak radius (Kernel::wall_grad_factor).
+    for dx in [0.0073, 0.00487] {
         survives(
             &variant("dam_break_obstacle", "_tall", taller_obstacle, dx),
             1.5,
@@ -173,6 +174,10 @@ fn fine_resolutions() {
     survives(&variant("dam_break", "", same, dx_dam), 2.0);
     survives(&variant("dam_break_obstacle", "", same, dx_dam), 1.5);
     survives(&variant("dam_break", "_tall", taller_column, dx_dam), 2.0);
+    survives(
+        &variant("dam_break_obstacle", "_tall", taller_obstacle, dx_dam),
+        1.5,
+    );
     survives(&variant("sloshing", "", same, 0.005), 4.0);
     survives(
         &variant("sloshing", "_strong", stronger_sloshing, 0.005),

@@ -17,6 +17,7 @@ use super::neighbours::{CellGrid, CellSorter, CellStarts, permute, vec_bytes};
 use super::particles::{Fluid, Rates, Walls};
 use super::scheme::{self, Neighbourhood, PairEffects, Scheme};
 use super::timing::{Phase, PhaseTimes, StepClock};
+use crate::checkpoint::SolverState;
 use glam::DVec2;
 use rayon::prelude::*;
 use std::ops::ControlFlow;
@@ -34,7 +35,7 @@ pub struct SolverConfig {
 }
 
 /// Running extremes over a run, for run.json and the health checks.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RunStats {
     pub dt_min: f64,
     pub dt_max: f64,
@@ -45,7 +46,7 @@ pub struct RunStats {
 }
 
 /// The particle with the largest |ρ/ρ0 − 1| seen so far, for a health report that says where.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DensityExtreme {
     /// ρ/ρ0 − 1, signed: compression or tension.
     pub deviation: f64,
@@ -149,6 +150,43 @@ impl Simulation {
         sim.density_rate();
         sim.finish_step();
         sim
+    }
+
+    /// The changing part of the state, for a checkpoint.
+    pub fn save(&self) -> SolverState {
+        let f = &self.fluid;
+        SolverState {
+            pos: f.pos.clone(),
+            vel: f.vel.clone(),
+            rho: f.rho.clone(),
+            id: f.id.clone(),
+            acc: self.rates.acc.clone(),
+            drho: self.rates.drho.clone(),
+            t: self.t,
+            dt: self.dt,
+            steps: self.steps,
+            max_speed: self.max_speed,
+            stats: self.stats,
+        }
+    }
+
+    /// Takes up a state saved from a simulation of the same case (same particle count); the
+    /// next step is then the one the saved run would have taken.
+    pub fn restore(&mut self, s: SolverState) -> Result<(), String> {
+        if s.pos.len() != self.fluid.len() {
+            return Err(format!(
+                "the checkpoint holds {} fluid particles, the case sets up {}",
+                s.pos.len(),
+                self.fluid.len()
+            ));
+        }
+        let f = &mut self.fluid;
+        (f.pos, f.vel, f.rho, f.id) = (s.pos, s.vel, s.rho, s.id);
+        (self.rates.acc, self.rates.drho) = (s.acc, s.drho);
+        (self.t, self.dt, self.steps) = (s.t, s.dt, s.steps);
+        self.max_speed = s.max_speed;
+        self.stats = s.stats;
+        Ok(())
     }
 
     pub fn config(&self) -> &SolverConfig {

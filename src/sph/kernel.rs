@@ -8,6 +8,22 @@ pub trait Kernel: Copy + Send + Sync + 'static {
     fn w(&self, r: f64) -> f64;
     /// W'(r) / r, so that ∇_i W_ij = (r_i − r_j) · grad_factor(|r_ij|).
     fn grad_factor(&self, r: f64) -> f64;
+    /// Radius where |W'(r)| is largest.
+    fn peak_radius(&self) -> f64;
+
+    /// [`Kernel::grad_factor`] with |∇W| held at its peak inside [`Kernel::peak_radius`], for
+    /// fluid–wall pairs: a wall's push must not fade as a particle is driven into a wall
+    /// particle (with the plain gradient it vanishes at r → 0 and lets particles through
+    /// corners). Pairs that close only occur when a particle is already inside a wall's face.
+    #[inline(always)]
+    fn wall_grad_factor(&self, r: f64) -> f64 {
+        let peak = self.peak_radius();
+        if r < peak && r > 0.0 {
+            self.grad_factor(peak) * peak / r
+        } else {
+            self.grad_factor(r)
+        }
+    }
 }
 
 /// Monaghan's cubic spline, paper eq. 4: W = C { 2/3 − q² + q³/2 (q < 1); (2 − q)³/6 (q < 2) },
@@ -39,6 +55,11 @@ impl Kernel for CubicSpline {
         } else {
             0.0
         }
+    }
+
+    /// d²W/dq² = −2 + 3q = 0 at q = 2/3.
+    fn peak_radius(&self) -> f64 {
+        2.0 / (3.0 * self.inv_h)
     }
 
     #[inline(always)]
@@ -91,6 +112,11 @@ impl Kernel for WendlandC2 {
         }
     }
 
+    /// d/dq [q (1 − q/2)³] = (1 − q/2)² (1 − 2q) = 0 at q = 1/2.
+    fn peak_radius(&self) -> f64 {
+        0.5 / self.inv_h
+    }
+
     #[inline(always)]
     fn grad_factor(&self, r: f64) -> f64 {
         // dW/dq = C · (−5 q) (1 − q/2)³, so W'/r = −5 C (1 − q/2)³ / h².
@@ -132,6 +158,28 @@ mod tests {
                 r / h
             );
         }
+    }
+
+    #[test]
+    fn peak_radius_is_where_the_gradient_is_steepest() {
+        fn check<K: Kernel>(k: K, h: f64) {
+            let slope = |r: f64| (k.grad_factor(r) * r).abs();
+            let best = (1..2000)
+                .map(|i| i as f64 * 1e-3 * h)
+                .max_by(|a, b| slope(*a).total_cmp(&slope(*b)))
+                .unwrap();
+            assert!((best - k.peak_radius()).abs() < 2e-3 * h, "{best}");
+            // Inside the peak the wall gradient keeps the peak's magnitude.
+            let r = 0.1 * k.peak_radius();
+            assert!(
+                (k.wall_grad_factor(r) * r - k.grad_factor(k.peak_radius()) * k.peak_radius())
+                    .abs()
+                    < 1e-9 * slope(best)
+            );
+            assert_eq!(k.wall_grad_factor(1.5 * h), k.grad_factor(1.5 * h));
+        }
+        check(CubicSpline::new(0.01), 0.01);
+        check(WendlandC2::new(0.01), 0.01);
     }
 
     #[test]

@@ -264,7 +264,7 @@ where
                     if r2 >= self.support2 {
                         continue;
                     }
-                    let grad = r * self.kernel.grad_factor(r2.sqrt());
+                    let grad = r * self.kernel.wall_grad_factor(r2.sqrt());
                     let rho_w = walls.rho[w];
                     let m_w = walls.mass[w];
                     acc -= m_w * (p_term_i_wall + walls.p[w] / (rho_w * rho_w)) * grad;
@@ -326,7 +326,8 @@ where
                     let r = xi - walls.pos[w];
                     let r2 = r.length_squared();
                     if r2 < self.support2 {
-                        drho_wall += walls.mass[w] * vi.dot(r * self.kernel.grad_factor(r2.sqrt()));
+                        drho_wall +=
+                            walls.mass[w] * vi.dot(r * self.kernel.wall_grad_factor(r2.sqrt()));
                     }
                 }
             });

@@ -1,0 +1,367 @@
+//! Checkpoints: the full state of a run (solver, probe series so far, health accounting) in one
+//! file, so that `sphlab resume` continues it and ends with the same files, bit for bit, as a
+//! run that was never stopped.
+//!
+//! The format is a small little-endian binary: a magic word and version, then fields in a fixed
+//! order, each vector with its length. Every read is bounds-checked: a truncated or foreign file
+//! is an error message, never a panic.
+
+use crate::run::ProbeSeries;
+use crate::sph::{DensityExtreme, RunStats};
+use glam::DVec2;
+
+const MAGIC: &[u8; 8] = b"SPHLABCK";
+const VERSION: u32 = 1;
+/// File name of a run's checkpoint inside its output folder.
+pub const FILE: &str = "checkpoint.bin";
+
+/// The part of a [`crate::sph::Simulation`] that changes during a run. Walls and the neighbour
+/// grid are rebuilt from the case; arrays keep their current (cell-sorted) order so that the next
+/// sort, and every sum after it, is the same as in an uninterrupted run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolverState {
+    pub pos: Vec<DVec2>,
+    pub vel: Vec<DVec2>,
+    pub rho: Vec<f64>,
+    pub id: Vec<u32>,
+    pub acc: Vec<DVec2>,
+    pub drho: Vec<f64>,
+    pub t: f64,
+    pub dt: f64,
+    pub steps: u64,
+    pub max_speed: f64,
+    pub stats: RunStats,
+}
+
+/// What the health checks have accumulated.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HealthState {
+    pub energy_start: f64,
+    pub work: f64,
+    pub dt_start: f64,
+}
+
+/// Everything a resumed run needs besides the case file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Checkpoint {
+    /// The case file as it was read, to refuse resuming after it changed.
+    pub case_path: String,
+    pub case_source: String,
+    pub dx: f64,
+    pub solver: SolverState,
+    pub health: HealthState,
+    /// Index of the next output sample (its time is k · output_interval).
+    pub next_sample: u64,
+    pub series: ProbeSeries,
+    pub mass_start: f64,
+    pub max_energy_growth: f64,
+    /// Wall-clock seconds spent before this checkpoint, so that run.json adds them up.
+    pub wall_seconds: f64,
+}
+
+impl Checkpoint {
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut w = Writer(Vec::new());
+        w.0.extend_from_slice(MAGIC);
+        w.u32(VERSION);
+        w.str(&self.case_path);
+        w.str(&self.case_source);
+        w.f64(self.dx);
+        let s = &self.solver;
+        w.vec2s(&s.pos);
+        w.vec2s(&s.vel);
+        w.f64s(&s.rho);
+        w.u64(s.id.len() as u64);
+        for &i in &s.id {
+            w.u32(i);
+        }
+        w.vec2s(&s.acc);
+        w.f64s(&s.drho);
+        for v in [s.t, s.dt, s.max_speed] {
+            w.f64(v);
+        }
+        w.u64(s.steps);
+        let st = &s.stats;
+        let wd = &st.worst_density;
+        for v in [st.dt_min, st.dt_max, st.max_density_error, wd.deviation] {
+            w.f64(v);
+        }
+        w.u32(wd.id);
+        for v in [wd.pos.x, wd.pos.y, wd.t] {
+            w.f64(v);
+        }
+        let h = &self.health;
+        for v in [h.energy_start, h.work, h.dt_start] {
+            w.f64(v);
+        }
+        w.u64(self.next_sample);
+        w.u64(self.series.names.len() as u64);
+        for n in &self.series.names {
+            w.str(n);
+        }
+        w.f64s(&self.series.times);
+        for row in &self.series.values {
+            w.f64s(row);
+        }
+        for v in [self.mass_start, self.max_energy_growth, self.wall_seconds] {
+            w.f64(v);
+        }
+        w.0
+    }
+
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, String> {
+        let mut r = Reader { bytes, at: 0 };
+        if r.take(8)? != MAGIC {
+            return Err("not a sphlab checkpoint".into());
+        }
+        let version = r.u32()?;
+        if version != VERSION {
+            return Err(format!(
+                "checkpoint format {version}, this sphlab reads format {VERSION}"
+            ));
+        }
+        let case_path = r.str()?;
+        let case_source = r.str()?;
+        let dx = r.f64()?;
+        let pos = r.vec2s()?;
+        let vel = r.vec2s()?;
+        let rho = r.f64s()?;
+        let n = r.len(4)?;
+        let id = (0..n).map(|_| r.u32()).collect::<Result<Vec<_>, _>>()?;
+        let acc = r.vec2s()?;
+        let drho = r.f64s()?;
+        let (t, dt, max_speed) = (r.f64()?, r.f64()?, r.f64()?);
+        let steps = r.u64()?;
+        let (dt_min, dt_max, max_density_error, deviation) =
+            (r.f64()?, r.f64()?, r.f64()?, r.f64()?);
+        let worst_id = r.u32()?;
+        let (wx, wy, wt) = (r.f64()?, r.f64()?, r.f64()?);
+        let health = HealthState {
+            energy_start: r.f64()?,
+            work: r.f64()?,
+            dt_start: r.f64()?,
+        };
+        let next_sample = r.u64()?;
+        let probes = r.len(8)?;
+        let names = (0..probes)
+            .map(|_| r.str())
+            .collect::<Result<Vec<_>, _>>()?;
+        let times = r.f64s()?;
+        let mut values = Vec::with_capacity(times.len());
+        for _ in 0..times.len() {
+            values.push(r.f64s()?);
+        }
+        let (mass_start, max_energy_growth, wall_seconds) = (r.f64()?, r.f64()?, r.f64()?);
+        let lengths = [vel.len(), rho.len(), id.len(), acc.len(), drho.len()];
+        if lengths.iter().any(|&l| l != pos.len()) || r.at != bytes.len() {
+            return Err("the checkpoint is inconsistent (arrays of different lengths)".into());
+        }
+        Ok(Self {
+            case_path,
+            case_source,
+            dx,
+            solver: SolverState {
+                pos,
+                vel,
+                rho,
+                id,
+                acc,
+                drho,
+                t,
+                dt,
+                steps,
+                max_speed,
+                stats: RunStats {
+                    dt_min,
+                    dt_max,
+                    max_density_error,
+                    worst_density: DensityExtreme {
+                        deviation,
+                        id: worst_id,
+                        pos: DVec2::new(wx, wy),
+                        t: wt,
+                    },
+                },
+            },
+            health,
+            next_sample,
+            series: ProbeSeries {
+                names,
+                times,
+                values,
+            },
+            mass_start,
+            max_energy_growth,
+            wall_seconds,
+        })
+    }
+}
+
+struct Writer(Vec<u8>);
+
+impl Writer {
+    fn u32(&mut self, v: u32) {
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
+    fn u64(&mut self, v: u64) {
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
+    fn f64(&mut self, v: f64) {
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
+    fn str(&mut self, s: &str) {
+        self.u64(s.len() as u64);
+        self.0.extend_from_slice(s.as_bytes());
+    }
+    fn f64s(&mut self, v: &[f64]) {
+        self.u64(v.len() as u64);
+        for &x in v {
+            self.f64(x);
+        }
+    }
+    fn vec2s(&mut self, v: &[DVec2]) {
+        self.u64(v.len() as u64);
+        for p in v {
+            self.f64(p.x);
+            self.f64(p.y);
+        }
+    }
+}
+
+struct Reader<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl Reader<'_> {
+    fn take(&mut self, n: usize) -> Result<&[u8], String> {
+        let end = self.at.checked_add(n).filter(|&e| e <= self.bytes.len());
+        let end = end.ok_or("the checkpoint is truncated")?;
+        let slice = &self.bytes[self.at..end];
+        self.at = end;
+        Ok(slice)
+    }
+    fn u32(&mut self) -> Result<u32, String> {
+        Ok(u32::from_le_bytes(
+            self.take(4)?.try_into().expect("4 bytes"),
+        ))
+    }
+    fn u64(&mut self) -> Result<u64, String> {
+        Ok(u64::from_le_bytes(
+            self.take(8)?.try_into().expect("8 bytes"),
+        ))
+    }
+    fn f64(&mut self) -> Result<f64, String> {
+        Ok(f64::from_le_bytes(
+            self.take(8)?.try_into().expect("8 bytes"),
+        ))
+    }
+    /// A length prefix, refused if the rest of the file cannot hold that many items.
+    fn len(&mut self, item_bytes: usize) -> Result<usize, String> {
+        let n = self.u64()?;
+        let left = (self.bytes.len() - self.at) as u64;
+        if n.saturating_mul(item_bytes as u64) > left {
+            return Err("the checkpoint is truncated".into());
+        }
+        Ok(n as usize)
+    }
+    fn str(&mut self) -> Result<String, String> {
+        let n = self.len(1)?;
+        String::from_utf8(self.take(n)?.to_vec()).map_err(|_| "the checkpoint is corrupt".into())
+    }
+    fn f64s(&mut self) -> Result<Vec<f64>, String> {
+        let n = self.len(8)?;
+        (0..n).map(|_| self.f64()).collect()
+    }
+    fn vec2s(&mut self) -> Result<Vec<DVec2>, String> {
+        let n = self.len(16)?;
+        (0..n)
+            .map(|_| Ok(DVec2::new(self.f64()?, self.f64()?)))
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Checkpoint {
+        Checkpoint {
+            case_path: "cases/x.toml".into(),
+            case_source: "name = \"x\"\n".into(),
+            dx: 0.01,
+            solver: SolverState {
+                pos: vec![DVec2::new(0.1, 0.2), DVec2::new(f64::MIN_POSITIVE, -0.0)],
+                vel: vec![DVec2::ZERO, DVec2::new(1.0, -1.0)],
+                rho: vec![1000.0, 1000.5],
+                id: vec![7, 3],
+                acc: vec![DVec2::new(0.0, -9.81); 2],
+                drho: vec![0.25, -0.125],
+                t: 0.1,
+                dt: 1e-4,
+                steps: 1000,
+                max_speed: 0.5,
+                stats: RunStats {
+                    dt_min: 9e-5,
+                    dt_max: 1.1e-4,
+                    max_density_error: 0.01,
+                    worst_density: DensityExtreme {
+                        deviation: -0.01,
+                        id: 3,
+                        pos: DVec2::new(0.3, 0.0),
+                        t: 0.05,
+                    },
+                },
+            },
+            health: HealthState {
+                energy_start: 12.5,
+                work: 0.5,
+                dt_start: 1e-4,
+            },
+            next_sample: 11,
+            series: ProbeSeries {
+                names: vec!["front".into(), "y1".into()],
+                times: vec![0.0, 0.05],
+                values: vec![vec![0.1, f64::NAN], vec![0.2, 0.3]],
+            },
+            mass_start: 2.0,
+            max_energy_growth: 0.001,
+            wall_seconds: 3.5,
+        }
+    }
+
+    #[test]
+    fn round_trip_is_exact() {
+        let c = sample();
+        let back = Checkpoint::from_bytes(&c.to_bytes()).unwrap();
+        // NaN ≠ NaN: compare the bit patterns through a second encoding.
+        assert_eq!(back.to_bytes(), c.to_bytes());
+        assert_eq!(back.solver, c.solver);
+        assert!(back.series.values[0][1].is_nan());
+    }
+
+    #[test]
+    fn damaged_files_are_errors_not_panics() {
+        let bytes = sample().to_bytes();
+        for cut in [0, 5, 8, 12, 40, bytes.len() / 2, bytes.len() - 1] {
+            assert!(
+                Checkpoint::from_bytes(&bytes[..cut]).is_err(),
+                "cut at {cut}"
+            );
+        }
+        let mut foreign = bytes.clone();
+        foreign[0] = b'X';
+        assert!(
+            Checkpoint::from_bytes(&foreign)
+                .unwrap_err()
+                .contains("not a sphlab")
+        );
+        let mut huge = bytes.clone();
+        // The first string length: claim more bytes than the file has.
+        huge[12..20].copy_from_slice(&u64::MAX.to_le_bytes());
+        assert!(Checkpoint::from_bytes(&huge).is_err());
+        let mut longer = bytes;
+        longer.push(0);
+        assert!(Checkpoint::from_bytes(&longer).is_err());
+    }
+}

@@ -1,0 +1,178 @@
+//! Nothing a user asked to save is lost: a checkpointed run resumed later, or stopped by Ctrl-C
+//! and resumed, ends with the same probes.csv, bit for bit, as a run never stopped.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+fn sphlab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sphlab"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn scratch(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("sphlab_ckpt_{tag}_{}", std::process::id()));
+    std::fs::remove_dir_all(&dir).ok();
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn ok(out: &Output) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// run.json without the fields that measure the machine rather than the run.
+fn run_json_physics(dir: &Path) -> String {
+    std::fs::read_to_string(dir.join("run.json"))
+        .unwrap()
+        .lines()
+        .filter(|l| {
+            !["wall_seconds", "particle_steps_per_second", "threads"]
+                .iter()
+                .any(|k| l.contains(k))
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn resumed_runs_match_an_uninterrupted_run_bit_for_bit() {
+    let dir = scratch("legs");
+    let (legs, whole) = (dir.join("legs"), dir.join("whole"));
+    let common = ["--dx", "0.0073"];
+    ok(&sphlab(
+        &[
+            &[
+                "run",
+                "dam_break",
+                "--until",
+                "0.1",
+                "--checkpoint-every",
+                "0.05",
+                "--out",
+                s(&legs),
+            ],
+            &common[..],
+        ]
+        .concat(),
+    ));
+    // A second leg on another thread count, checkpointing as it goes, then a third.
+    ok(&sphlab(&[
+        "resume",
+        s(&legs),
+        "--until",
+        "0.2",
+        "--threads",
+        "1",
+        "--checkpoint-every",
+        "0.03",
+    ]));
+    ok(&sphlab(&["resume", s(&legs), "--until", "0.3"]));
+    ok(&sphlab(
+        &[
+            &["run", "dam_break", "--until", "0.3", "--out", s(&whole)],
+            &common[..],
+        ]
+        .concat(),
+    ));
+    let a = std::fs::read(legs.join("probes.csv")).unwrap();
+    let b = std::fs::read(whole.join("probes.csv")).unwrap();
+    assert!(a.len() > 1000);
+    assert!(a == b, "probes.csv differs after resuming");
+    assert_eq!(run_json_physics(&legs), run_json_physics(&whole));
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn ctrl_c_keeps_valid_files_and_a_checkpoint_that_resumes_exactly() {
+    let dir = scratch("sigint");
+    let (stopped, whole) = (dir.join("stopped"), dir.join("whole"));
+    let args = ["run", "dam_break", "--dx", "0.0073", "--until", "1.0"];
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sphlab"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .args(["--checkpoint-every", "0.1", "--out", s(&stopped)])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Let it get going, then press Ctrl-C.
+    let started = Instant::now();
+    while !stopped.join("checkpoint.bin").exists() && started.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    let status = child.wait().unwrap();
+    if status.success() {
+        // The run finished before the signal landed: nothing to test on this machine.
+        eprintln!("run ended before Ctrl-C; skipping the interrupted part");
+    } else {
+        assert_eq!(status.code(), Some(130), "Ctrl-C exits with 130");
+        let json = std::fs::read_to_string(stopped.join("run.json")).unwrap();
+        assert!(json.contains("\"interrupted\": true"), "{json}");
+        let csv = std::fs::read_to_string(stopped.join("probes.csv")).unwrap();
+        assert!(
+            csv.starts_with("t,front,") && csv.ends_with('\n'),
+            "valid CSV"
+        );
+    }
+    ok(&sphlab(&["resume", s(&stopped), "--until", "1.0"]));
+    ok(&sphlab(&[&args[..], &["--out", s(&whole)]].concat()));
+    let a = std::fs::read(stopped.join("probes.csv")).unwrap();
+    let b = std::fs::read(whole.join("probes.csv")).unwrap();
+    assert!(a == b, "probes.csv differs after Ctrl-C and resume");
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn resume_refuses_a_changed_case_and_a_missing_checkpoint() {
+    let dir = scratch("refuse");
+    let root = env!("CARGO_MANIFEST_DIR");
+    let text = std::fs::read_to_string(format!("{root}/cases/still_water.toml")).unwrap();
+    let case = dir.join("tank.toml");
+    std::fs::write(&case, &text).unwrap();
+    let out = dir.join("out");
+    ok(&sphlab(&[
+        "run",
+        s(&case),
+        "--dx",
+        "0.02",
+        "--until",
+        "0.05",
+        "--checkpoint-every",
+        "0.05",
+        "--out",
+        s(&out),
+    ]));
+    std::fs::write(&case, text.replace("cfl = 0.25", "cfl = 0.2")).unwrap();
+    let refused = sphlab(&["resume", s(&out), "--until", "0.1"]);
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(2), "{err}");
+    assert!(err.contains("has changed"), "{err}");
+    let missing = sphlab(&["resume", s(&dir), "--until", "0.1"]);
+    let err = String::from_utf8_lossy(&missing.stderr);
+    assert_eq!(missing.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("checkpoint.bin") && err.lines().count() == 1,
+        "{err}"
+    );
+    std::fs::write(out.join("checkpoint.bin"), b"SPHLABCK\x01").unwrap();
+    let damaged = sphlab(&["resume", s(&out), "--until", "0.1"]);
+    let err = String::from_utf8_lossy(&damaged.stderr);
+    assert_eq!(damaged.status.code(), Some(2), "{err}");
+    assert!(err.contains("truncated"), "{err}");
+    std::fs::remove_dir_all(dir).ok();
+}
