@@ -1,5 +1,6 @@
 //! Line-and-marker charts of time series: simulated series as lines, experimental points as
-//! markers, axes with ticks and labels, and a legend in the corner with the least data.
+//! markers, axes with ticks and labels, and a legend in the corner with the least data. Either
+//! axis can be logarithmic (for cost against error), and points can carry text labels.
 
 use super::font::{Anchor, TextStyle, draw_text, draw_text_vertical, text_width};
 use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Rect, Stroke, StrokeDash, Transform};
@@ -49,6 +50,20 @@ pub struct Chart {
     pub x_label: String,
     pub y_label: String,
     pub series: Vec<Series>,
+    /// Logarithmic x axis (values ≤ 0 are not drawn).
+    pub x_log: bool,
+    /// Logarithmic y axis (values ≤ 0 are not drawn).
+    pub y_log: bool,
+    /// Text placed beside data points, e.g. which run a point is.
+    pub labels: Vec<PointLabel>,
+}
+
+/// A text beside the point (x, y), on its right unless that would leave the plot.
+#[derive(Clone, Debug)]
+pub struct PointLabel {
+    pub x: f64,
+    pub y: f64,
+    pub text: String,
 }
 
 const INK: [u8; 3] = [0, 0, 0];
@@ -76,6 +91,43 @@ pub fn nice_ticks(lo: f64, hi: f64, target: usize) -> (Vec<f64>, f64) {
     (ticks, step)
 }
 
+/// Ticks of a logarithmic axis over [lo, hi] (both > 0): the powers of ten, or 1-2-5 or every
+/// integer mantissa when the range spans too few decades for at least three ticks.
+pub fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    if !(lo > 0.0 && hi > lo && hi.is_finite()) {
+        return vec![lo];
+    }
+    let (k0, k1) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+    let inside = |mantissas: &[f64]| -> Vec<f64> {
+        (k0..=k1)
+            .flat_map(|k| mantissas.iter().map(move |m| m * 10f64.powi(k)))
+            .filter(|&v| v >= lo * (1.0 - 1e-9) && v <= hi * (1.0 + 1e-9))
+            .collect()
+    };
+    for mantissas in [
+        &[1.0][..],
+        &[1.0, 2.0, 5.0],
+        &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0],
+    ] {
+        let ticks = inside(mantissas);
+        if ticks.len() >= 3 {
+            return ticks;
+        }
+    }
+    inside(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0])
+}
+
+/// A logarithmic axis' tick label: plain decimals from 0.001 to 99999, else like 2e-5.
+pub fn format_log_tick(v: f64) -> String {
+    let k = v.log10().floor() as i32;
+    if (-3..5).contains(&k) {
+        format!("{v:.*}", (-k).max(0) as usize)
+    } else {
+        let m = v / 10f64.powi(k);
+        format!("{}e{k}", format_tick(m, 1.0))
+    }
+}
+
 /// A tick label with as many decimals as the step needs.
 pub fn format_tick(v: f64, step: f64) -> String {
     let decimals = (-(step.log10() + 1e-9).floor()).max(0.0) as usize;
@@ -91,11 +143,12 @@ pub fn format_tick(v: f64, step: f64) -> String {
     }
 }
 
-/// Data bounds over all series, padded by 4 % (and never empty).
+/// Data bounds over all series, in axis coordinates (log10 of the values on a log axis),
+/// padded by 4 % (and never empty).
 fn bounds(chart: &Chart) -> (f64, f64, f64, f64) {
     let pts = chart.series.iter().flat_map(|s| &s.points);
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for &(x, y) in pts.filter(|p| p.0.is_finite() && p.1.is_finite()) {
+    for (x, y) in pts.filter_map(|&(x, y)| to_axes(chart.x_log, chart.y_log, x, y)) {
         (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
     }
     if x0 > x1 {
@@ -114,7 +167,18 @@ fn bounds(chart: &Chart) -> (f64, f64, f64, f64) {
     (x0, x1, y0, y1)
 }
 
-/// Maps data to pixels inside the plot area.
+/// A data point in axis coordinates: log10 on a logarithmic axis; None if it cannot be drawn
+/// (not finite, or ≤ 0 on a log axis).
+fn to_axes(x_log: bool, y_log: bool, x: f64, y: f64) -> Option<(f64, f64)> {
+    let t = |v: f64, log: bool| match log {
+        true => (v > 0.0).then(|| v.log10()),
+        false => Some(v),
+    };
+    let (x, y) = (t(x, x_log)?, t(y, y_log)?);
+    (x.is_finite() && y.is_finite()).then_some((x, y))
+}
+
+/// Maps data to pixels inside the plot area; the bounds are in axis coordinates.
 struct Axes {
     l: f32,
     t: f32,
@@ -124,14 +188,40 @@ struct Axes {
     x1: f64,
     y0: f64,
     y1: f64,
+    x_log: bool,
+    y_log: bool,
 }
 
 impl Axes {
+    /// Pixel of a point in axis coordinates.
     fn px(&self, x: f64, y: f64) -> (f32, f32) {
         (
             self.l + ((x - self.x0) / (self.x1 - self.x0)) as f32 * (self.r - self.l),
             self.b - ((y - self.y0) / (self.y1 - self.y0)) as f32 * (self.b - self.t),
         )
+    }
+
+    /// Pixel of a data point, None if it cannot be drawn.
+    fn map(&self, x: f64, y: f64) -> Option<(f32, f32)> {
+        let (x, y) = to_axes(self.x_log, self.y_log, x, y)?;
+        Some(self.px(x, y))
+    }
+
+    /// Ticks along one axis: (position in axis coordinates, label).
+    fn ticks(lo: f64, hi: f64, log: bool, target: usize) -> Vec<(f64, String)> {
+        if log {
+            let (lo, hi) = (10f64.powf(lo), 10f64.powf(hi));
+            log_ticks(lo, hi)
+                .into_iter()
+                .map(|v| (v.log10(), format_log_tick(v)))
+                .collect()
+        } else {
+            let (ticks, step) = nice_ticks(lo, hi, target);
+            ticks
+                .into_iter()
+                .map(|v| (v, format_tick(v, step)))
+                .collect()
+        }
     }
 }
 
@@ -167,14 +257,13 @@ pub fn draw(chart: &Chart, width: u32, height: u32) -> Pixmap {
         x1,
         y0,
         y1,
+        x_log: chart.x_log,
+        y_log: chart.y_log,
     };
-    let (xt, xs) = nice_ticks(x0, x1, 8);
-    let (yt, ys) = nice_ticks(y0, y1, 7);
-    for &x in &xt {
+    for (x, label) in Axes::ticks(x0, x1, chart.x_log, 8) {
         let (px, _) = ax.px(x, y0);
         vline(&mut pixmap, px, ax.t, ax.b, GRID);
         vline(&mut pixmap, px, ax.b, ax.b + 5.0, INK);
-        let label = format_tick(x, xs);
         draw_text(
             &mut pixmap,
             &label,
@@ -185,11 +274,10 @@ pub fn draw(chart: &Chart, width: u32, height: u32) -> Pixmap {
             INK,
         );
     }
-    for &y in &yt {
+    for (y, label) in Axes::ticks(y0, y1, chart.y_log, 7) {
         let (_, py) = ax.px(x0, y);
         hline(&mut pixmap, ax.l, ax.r, py, GRID);
         hline(&mut pixmap, ax.l - 5.0, ax.l, py, INK);
-        let label = format_tick(y, ys);
         draw_text(
             &mut pixmap,
             &label,
@@ -239,17 +327,45 @@ pub fn draw(chart: &Chart, width: u32, height: u32) -> Pixmap {
         draw_line(&mut pixmap, &ax, s);
     }
     for s in chart.series.iter().filter(|s| !s.mark.is_line()) {
-        for &(x, y) in s
-            .points
-            .iter()
-            .filter(|p| p.0.is_finite() && p.1.is_finite())
-        {
-            let (px, py) = ax.px(x, y);
+        for (px, py) in s.points.iter().filter_map(|&(x, y)| ax.map(x, y)) {
             marker(&mut pixmap, s.mark, px, py, s.color);
         }
     }
-    legend(&mut pixmap, &ax, chart);
+    let labels = label_boxes(&ax, chart);
+    for (text, (l, t)) in &labels {
+        draw_text(
+            &mut pixmap,
+            text,
+            *l,
+            *t,
+            Anchor::TopLeft,
+            TextStyle::Small,
+            INK,
+        );
+    }
+    legend(&mut pixmap, &ax, chart, &labels);
     pixmap
+}
+
+/// Where each point label goes: its top-left corner, right of the point and vertically centred,
+/// or left of it where the right would leave the plot; kept inside the plot vertically.
+fn label_boxes(ax: &Axes, chart: &Chart) -> Vec<(String, (f32, f32))> {
+    let h = TextStyle::Small.height() as f32;
+    chart
+        .labels
+        .iter()
+        .filter_map(|lab| {
+            let (px, py) = ax.map(lab.x, lab.y)?;
+            let w = text_width(&lab.text, TextStyle::Small) as f32;
+            let left = if px + 10.0 + w <= ax.r - 4.0 {
+                px + 10.0
+            } else {
+                (px - 10.0 - w).max(ax.l + 4.0)
+            };
+            let top = (py - h / 2.0).clamp(ax.t + 2.0, ax.b - h - 2.0);
+            Some((lab.text.clone(), (left, top)))
+        })
+        .collect()
 }
 
 /// A polyline through the series; a non-finite value (a probe that found no water) breaks it.
@@ -257,11 +373,10 @@ fn draw_line(pixmap: &mut Pixmap, ax: &Axes, s: &Series) {
     let mut pb = PathBuilder::new();
     let mut pen_down = false;
     for &(x, y) in &s.points {
-        if !(x.is_finite() && y.is_finite()) {
+        let Some((px, py)) = ax.map(x, y) else {
             pen_down = false;
             continue;
-        }
-        let (px, py) = ax.px(x, y);
+        };
         if pen_down {
             pb.line_to(px, py);
         } else {
@@ -339,8 +454,9 @@ fn marker(pixmap: &mut Pixmap, mark: Mark, x: f32, y: f32, c: [u8; 3]) {
     }
 }
 
-/// The legend box in the inside corner of the plot that covers the fewest data points.
-fn legend(pixmap: &mut Pixmap, ax: &Axes, chart: &Chart) {
+/// The legend box in the inside corner of the plot that covers the fewest data points and
+/// point labels.
+fn legend(pixmap: &mut Pixmap, ax: &Axes, chart: &Chart, labels: &[(String, (f32, f32))]) {
     if chart.series.is_empty() {
         return;
     }
@@ -364,18 +480,27 @@ fn legend(pixmap: &mut Pixmap, ax: &Axes, chart: &Chart) {
     let mut pts: Vec<(f32, f32)> = Vec::new();
     for s in &chart.series {
         for win in s.points.windows(2) {
-            if !win.iter().all(|p| p.0.is_finite() && p.1.is_finite()) {
+            let (Some(a), Some(b)) = (ax.map(win[0].0, win[0].1), ax.map(win[1].0, win[1].1))
+            else {
                 continue;
-            }
-            let (a, b) = (ax.px(win[0].0, win[0].1), ax.px(win[1].0, win[1].1));
+            };
             let n = if s.mark.is_line() { 8 } else { 1 };
             for i in 0..n {
                 let f = i as f32 / n as f32;
                 pts.push((a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1)));
             }
         }
-        if let Some(&(x, y)) = s.points.last() {
-            pts.push(ax.px(x, y));
+        if let Some(p) = s.points.last().and_then(|&(x, y)| ax.map(x, y)) {
+            pts.push(p);
+        }
+    }
+    // A label counts as a row of points along its box, heavier than one data point.
+    let lh = TextStyle::Small.height() as f32;
+    for (text, (l, t)) in labels {
+        let w = text_width(text, TextStyle::Small) as f32;
+        for i in 0..=8 {
+            let x = l + w * i as f32 / 8.0;
+            pts.extend([(x, *t), (x, t + lh / 2.0), (x, t + lh)]);
         }
     }
     let covered = |&(l, t): &(f32, f32)| {
@@ -437,6 +562,49 @@ mod tests {
     }
 
     #[test]
+    fn log_ticks_cover_decades_or_mantissas() {
+        assert_eq!(log_ticks(0.003, 20.0), [0.01, 0.1, 1.0, 10.0]);
+        let t = log_ticks(0.03, 0.6);
+        assert_eq!(t.len(), 4, "{t:?}");
+        assert!((t[0] - 0.05).abs() < 1e-12 && (t[3] - 0.5).abs() < 1e-12);
+        // Less than a factor of 3: every mantissa.
+        assert_eq!(log_ticks(2.5, 6.5).len(), 4);
+        assert_eq!(format_log_tick(0.05), "0.05");
+        assert_eq!(format_log_tick(200.0), "200");
+        assert_eq!(format_log_tick(2e-5), "2e-5");
+    }
+
+    #[test]
+    fn log_axes_place_decades_evenly_and_labels_beside_points() {
+        let chart = Chart {
+            series: vec![Series {
+                label: "power law".into(),
+                points: vec![(1.0, 1.0), (10.0, 100.0), (100.0, 10000.0), (0.0, 5.0)],
+                mark: Mark::Circle,
+                color: PALETTE[0],
+            }],
+            x_log: true,
+            y_log: true,
+            labels: vec![PointLabel {
+                x: 10.0,
+                y: 100.0,
+                text: "middle".into(),
+            }],
+            ..Chart::default()
+        };
+        let p = draw(&chart, 400, 300);
+        // The decades are evenly spaced and the point at x = 0 is left out, so the middle point
+        // sits at the plot's centre.
+        let (cx, cy) = ((LEFT + 400.0 - RIGHT) / 2.0, (TOP + 300.0 - BOTTOM) / 2.0);
+        let c = p.pixel(cx.round() as u32, cy.round() as u32).unwrap();
+        assert_eq!([c.red(), c.green(), c.blue()], PALETTE[0]);
+        // The label's ink sits right of the middle point, at its height.
+        let ink =
+            (cx as u32 + 10..cx as u32 + 60).any(|x| p.pixel(x, cy as u32).unwrap().red() < 100);
+        assert!(ink);
+    }
+
+    #[test]
     fn lines_markers_and_legend_leave_pixels() {
         let chart = Chart {
             title: "test".into(),
@@ -456,6 +624,7 @@ mod tests {
                     color: PALETTE[1],
                 },
             ],
+            ..Chart::default()
         };
         let p = draw(&chart, 400, 300);
         let count = |c: [u8; 3]| {

@@ -104,6 +104,7 @@ fn front(case: &Case, series: &ProbeSeries) -> Option<Figure> {
             x_label: "T = t·sqrt(2g/L)".into(),
             y_label: "z/L".into(),
             series: all,
+            ..Chart::default()
         },
     })
 }
@@ -141,6 +142,7 @@ fn heights(case: &Case, series: &ProbeSeries) -> Option<Figure> {
             x_label: "T = t·sqrt(2g/L)".into(),
             y_label: "h/(2L)".into(),
             series: all,
+            ..Chart::default()
         },
     })
 }
@@ -208,6 +210,7 @@ fn elevations(case: &Case, series: &ProbeSeries) -> Option<Figure> {
             x_label: "t [s]".into(),
             y_label: format!("elevation y - H [mm]  (H = {depth} m)"),
             series: all,
+            ..Chart::default()
         },
     })
 }
