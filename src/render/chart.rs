@@ -211,9 +211,19 @@ impl Axes {
     fn ticks(lo: f64, hi: f64, log: bool, target: usize) -> Vec<(f64, String)> {
         if log {
             let (lo, hi) = (10f64.powf(lo), 10f64.powf(hi));
-            log_ticks(lo, hi)
+            let ticks = log_ticks(lo, hi);
+            if ticks.len() >= 3 {
+                return ticks
+                    .into_iter()
+                    .map(|v| (v.log10(), format_log_tick(v)))
+                    .collect();
+            }
+            // Less than a factor of three: round values as on a linear axis.
+            let (ticks, step) = nice_ticks(lo, hi, 6);
+            ticks
                 .into_iter()
-                .map(|v| (v.log10(), format_log_tick(v)))
+                .filter(|&v| v > 0.0)
+                .map(|v| (v.log10(), format_tick(v, step)))
                 .collect()
         } else {
             let (ticks, step) = nice_ticks(lo, hi, target);
@@ -347,25 +357,64 @@ pub fn draw(chart: &Chart, width: u32, height: u32) -> Pixmap {
     pixmap
 }
 
-/// Where each point label goes: its top-left corner, right of the point and vertically centred,
-/// or left of it where the right would leave the plot; kept inside the plot vertically.
+/// Where each point label goes (its top-left corner): beside its point, right or left, level
+/// with it or a line above or below, whichever candidate leaves the plot least, overlaps the
+/// labels already placed least and covers the fewest markers, in that order of importance.
 fn label_boxes(ax: &Axes, chart: &Chart) -> Vec<(String, (f32, f32))> {
     let h = TextStyle::Small.height() as f32;
-    chart
-        .labels
+    let markers: Vec<(f32, f32)> = chart
+        .series
         .iter()
-        .filter_map(|lab| {
-            let (px, py) = ax.map(lab.x, lab.y)?;
-            let w = text_width(&lab.text, TextStyle::Small) as f32;
-            let left = if px + 10.0 + w <= ax.r - 4.0 {
-                px + 10.0
-            } else {
-                (px - 10.0 - w).max(ax.l + 4.0)
-            };
-            let top = (py - h / 2.0).clamp(ax.t + 2.0, ax.b - h - 2.0);
-            Some((lab.text.clone(), (left, top)))
-        })
-        .collect()
+        .filter(|s| !s.mark.is_line())
+        .flat_map(|s| s.points.iter().filter_map(|&(x, y)| ax.map(x, y)))
+        .collect();
+    let mut placed: Vec<(String, (f32, f32))> = Vec::new();
+    let mut sizes: Vec<f32> = Vec::new();
+    for lab in &chart.labels {
+        let Some((px, py)) = ax.map(lab.x, lab.y) else {
+            continue;
+        };
+        let w = text_width(&lab.text, TextStyle::Small) as f32;
+        let mut candidates = Vec::new();
+        for dy in [0.0, -1.1 * h, 1.1 * h, -2.2 * h, 2.2 * h] {
+            for left in [px + 10.0, px - 10.0 - w] {
+                candidates.push((left, py - h / 2.0 + dy));
+            }
+        }
+        let overlap = |(l, t): (f32, f32), (l2, t2): (f32, f32), w2: f32| {
+            let x = (l + w).min(l2 + w2) - l.max(l2);
+            let y = (t + h).min(t2 + h) - t.max(t2);
+            x.max(0.0) * y.max(0.0)
+        };
+        let score = |&(l, t): &(f32, f32)| {
+            let outside = (ax.l + 2.0 - l).max(0.0)
+                + (l + w - ax.r + 2.0).max(0.0)
+                + (ax.t + 2.0 - t).max(0.0)
+                + (t + h - ax.b + 2.0).max(0.0);
+            let clash: f32 = placed
+                .iter()
+                .zip(&sizes)
+                .map(|((_, b), &w2)| overlap((l, t), *b, w2))
+                .sum();
+            let covered = markers
+                .iter()
+                .filter(|m| {
+                    m.0 >= l - 5.0 && m.0 <= l + w + 5.0 && m.1 >= t - 5.0 && m.1 <= t + h + 5.0
+                })
+                .count() as f32;
+            1e6 * outside + 100.0 * clash + covered
+        };
+        let best = candidates
+            .iter()
+            .min_by(|a, b| score(a).total_cmp(&score(b)))
+            .copied()
+            .expect("candidates");
+        let left = best.0.clamp(ax.l + 2.0, (ax.r - 2.0 - w).max(ax.l + 2.0));
+        let top = best.1.clamp(ax.t + 2.0, ax.b - h - 2.0);
+        placed.push((lab.text.clone(), (left, top)));
+        sizes.push(w);
+    }
+    placed
 }
 
 /// A polyline through the series; a non-finite value (a probe that found no water) breaks it.
