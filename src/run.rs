@@ -5,7 +5,7 @@ use crate::case::Case;
 use crate::health::Health;
 use crate::probes::ProbeSet;
 use crate::sph::Simulation;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::ops::ControlFlow;
 use std::time::Instant;
 
@@ -32,7 +32,7 @@ impl ProbeSeries {
 }
 
 /// What run.json records.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct RunSummary {
     pub case: String,
     pub case_file: String,
@@ -66,7 +66,7 @@ pub struct RunSummary {
 
 /// The particle that reached `max_density_error`: signed ρ/ρ0 − 1 (tension < 0), its id, where
 /// and when.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct WorstDensity {
     pub deviation: f64,
     pub particle: u32,

@@ -84,6 +84,15 @@ impl Case {
         Ok(self)
     }
 
+    /// The same case with its spec edited by `edit` (e.g. another kernel or Courant number for
+    /// `sphlab study --vary`), validated again so that an impossible edit is an error.
+    pub fn with_spec(&self, edit: impl FnOnce(&mut CaseFile)) -> Result<Self, CaseError> {
+        let mut case = self.clone();
+        edit(&mut case.spec);
+        case.validate()?;
+        Ok(case)
+    }
+
     /// The same case with one declared effect switched off (a name from [`Case::effect_names`]),
     /// e.g. to show students what density diffusion or artificial viscosity does. Errors if the
     /// name is unknown or the case would be invalid without it (pressure is required).
@@ -150,11 +159,13 @@ impl Case {
     }
 
     fn validate(&self) -> Result<(), CaseError> {
-        validate(&self.spec, self.wall_layers()).map_err(|(field, message)| CaseError {
-            file: self.path.clone(),
-            field,
-            message,
-        })
+        validate(&self.spec, self.wall_layers())
+            .and_then(|()| validate_study(&self.spec, self.wall_layers()))
+            .map_err(|(field, message)| CaseError {
+                file: self.path.clone(),
+                field,
+                message,
+            })
     }
 }
 
@@ -460,6 +471,41 @@ fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
         if let Some(a) = r.length_scale {
             positive(&format!("reference[{k}].length_scale"), a)?;
         }
+    }
+    Ok(())
+}
+
+/// The `[study]` table: every listed dx must make a valid case on its own, so that a study
+/// fails at load time, not after its first runs.
+fn validate_study(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
+    let Some(study) = &s.study else {
+        return Ok(());
+    };
+    if study.dx.is_empty() {
+        return Err(invalid("study.dx", "needs at least one spacing"));
+    }
+    for (k, &dx) in study.dx.iter().enumerate() {
+        let field = format!("study.dx[{k}]");
+        positive(&field, dx)?;
+        if study.dx[..k].contains(&dx) {
+            return Err(invalid(field, format!("{dx} is listed twice")));
+        }
+        let mut at_dx = s.clone();
+        at_dx.resolution.dx = dx;
+        at_dx.study = None;
+        validate(&at_dx, wall_layers).map_err(|(f, m)| {
+            if f == "resolution.dx" {
+                (field.clone(), m)
+            } else {
+                (format!("{field} makes {f} invalid"), m)
+            }
+        })?;
+    }
+    if let Some(end) = study.end {
+        positive("study.end", end)?;
+    }
+    if let Some(end) = study.theory_end {
+        positive("study.theory_end", end)?;
     }
     Ok(())
 }

@@ -31,6 +31,25 @@ pub struct CaseFile {
     pub references: Vec<ReferenceSpec>,
     #[serde(default)]
     pub health: HealthSpec,
+    /// Defaults of `sphlab study`: the resolutions to compare and how long to run them.
+    #[serde(default)]
+    pub study: Option<StudySpec>,
+}
+
+/// The `[study]` table: what `sphlab study CASE` runs when no options are given.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudySpec {
+    /// Particle spacings [m], any order; the study runs them coarse to fine.
+    pub dx: Vec<f64>,
+    /// End time of every study run [s] (default: time.end); `--until` overrides it.
+    pub end: Option<f64>,
+    /// Compare with linear theory only up to this time [s], while the waves are small
+    /// (default: the whole run).
+    pub theory_end: Option<f64>,
+    /// A sentence for the study's closing note: what limits the agreement with the reference.
+    #[serde(default)]
+    pub note: String,
 }
 
 /// Limits of the run-time health checks; a run that leaves them stops with a message.
