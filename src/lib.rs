@@ -3,8 +3,9 @@
 //! The data flows one way: a [`case`] file becomes particles, the [`sph`] solver advances them,
 //! [`probes`] measure them, [`health`] checks them, [`output`] writes them and [`render`] draws
 //! them from [`snapshot`] copies. [`theory`] holds the independent references (linear sloshing,
-//! experimental datasets) that results are compared with. [`tui`] is the terminal explorer that
-//! `sphlab` opens without arguments.
+//! experimental datasets) that results are compared with. [`study`] runs a case several times
+//! to show what accuracy costs. [`tui`] is the terminal explorer that `sphlab` opens without
+//! arguments.
 
 pub mod case;
 pub mod health;
@@ -14,5 +15,6 @@ pub mod render;
 pub mod run;
 pub mod snapshot;
 pub mod sph;
+pub mod study;
 pub mod theory;
 pub mod tui;

@@ -119,6 +119,50 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
+    /// Run a case at several resolutions (or one knob at several values) and show what accuracy
+    /// costs: study.csv, study.md, cost_accuracy.png and convergence.png.
+    #[command(
+        long_about = "Run a case at several resolutions and show what accuracy costs.\n\n\
+                      Writes into OUT: study.csv and study.md (per run: dx, particles, steps, \
+                      wall-clock time, particle-steps per second, the RMS distance to each \
+                      experimental dataset in the papers' nondimensional units or to linear \
+                      theory, the distance to the band of the data, the difference to the \
+                      finest run and the observed order of convergence; and the fitted cost \
+                      exponent, wall time ∝ N^p), cost_accuracy.png (error against wall-clock \
+                      time, log–log) and convergence.png (every run's probe curve over the \
+                      data).\n\n\
+                      The resolutions and end time default to the case's [study] table. Runs \
+                      already done (same case file, dx, end time, --vary value and sphlab \
+                      build) are reused from OUT/cache. Ctrl-C stops after writing the table \
+                      of the runs finished so far.\n\n\
+                      --vary KNOB=a,b runs the values of one knob at one dx (the case's \
+                      resolution.dx, or a single --dx-list value): kernel=cubic_spline,\
+                      wendland_c2 (Wendland gets h/dx raised to 1.4 if below), \
+                      h_over_dx=1.2,1.5, density_diffusion=on,off, cfl=0.25,0.15.\n\n\
+                      Examples:\n  sphlab study cases/dam_break.toml\n  \
+                      sphlab study dam_break --dx-list 0.0073,0.00365 --until 0.3\n  \
+                      sphlab study dam_break --vary kernel=cubic_spline,wendland_c2"
+    )]
+    Study {
+        /// Case file, or the name of a case in ./cases (e.g. dam_break).
+        case: String,
+        /// Comma-separated particle spacings in metres [default: the case's study.dx].
+        #[arg(long, value_name = "DX1,DX2,...", allow_hyphen_values = true)]
+        dx_list: Option<String>,
+        /// Simulated end time of every run in seconds [default: study.end, else time.end].
+        #[arg(long, allow_hyphen_values = true)]
+        until: Option<f64>,
+        /// Output folder [default: out/study_<case name>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Run one knob at several values instead of several resolutions: KNOB=a,b with KNOB
+        /// one of kernel, h_over_dx, density_diffusion, cfl.
+        #[arg(long, value_name = "KNOB=A,B")]
+        vary: Option<String>,
+        /// Worker threads [default: all cores]. Results are identical for any count.
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// Explore the cases in the terminal: particles, probes against experiments, live controls.
     Tui {
         /// Case to load at start: a file, or the name of a case in ./cases.
@@ -176,6 +220,17 @@ fn main() -> ExitCode {
             threads,
         }),
         Command::Cases { dir } => list_cases(&dir),
+        Command::Study {
+            case,
+            dx_list,
+            until,
+            out,
+            vary,
+            threads,
+        } => match study(&case, dx_list, until, out, vary, threads) {
+            Ok(code) => code,
+            Err((code, e)) => fail(code, &e),
+        },
     }
 }
 
@@ -660,6 +715,101 @@ fn render_inner(a: RenderArgs) -> Result<ExitCode, (u8, String)> {
     }
     eprintln!("wrote {}/probes.csv and run.json", out.display());
     Ok(finish(&case, &output.summary))
+}
+
+/// Parses the study's options, runs it in a pool of `threads` and writes its files. Exit code
+/// 130 if Ctrl-C stopped it (the files then hold the runs finished before).
+fn study(
+    case_arg: &str,
+    dx_list: Option<String>,
+    until: Option<f64>,
+    out: Option<PathBuf>,
+    vary: Option<String>,
+    threads: Option<usize>,
+) -> Result<ExitCode, (u8, String)> {
+    use sphlab::study::{self, Plan, Vary, cache, report};
+    let bad = |e: String| (BAD_INPUT, e);
+    let case = load_case(case_arg, None).map_err(bad)?;
+    let dx_list = dx_list
+        .as_deref()
+        .map(study::parse_dx_list)
+        .transpose()
+        .map_err(bad)?;
+    let plan = match vary {
+        Some(v) => {
+            let vary: Vary = v.parse().map_err(bad)?;
+            let dx = match dx_list.as_deref() {
+                None => None,
+                Some([dx]) => Some(*dx),
+                Some(_) => {
+                    return Err(bad(
+                        "--vary runs at one dx: give --dx-list one value, or none for the \
+                         case's resolution.dx"
+                            .into(),
+                    ));
+                }
+            };
+            Plan::vary(&case, &vary, dx, until)
+        }
+        None => Plan::resolutions(&case, dx_list.as_deref(), until),
+    }
+    .map_err(bad)?;
+    let pool = thread_pool(threads)?;
+    let out = out.unwrap_or_else(|| Path::new("out").join(format!("study_{}", case.name())));
+    let code_version = cache::code_version().unwrap_or_else(|(version, why)| {
+        eprintln!("warning: {why}; the cache tells builds of {version} apart by version only");
+        version
+    });
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&stop);
+    if let Err(e) = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)) {
+        eprintln!("warning: Ctrl-C will not save partial results: {e}");
+    }
+    let stopped = || stop.load(Ordering::Relaxed);
+    eprintln!(
+        "{}: {} runs to t = {} s on {} threads, effects: {}",
+        case.name(),
+        plan.runs.len(),
+        plan.until,
+        pool.current_num_threads(),
+        case.effect_names().join(", ")
+    );
+    let opts = study::Options {
+        cache: Some(out.join("cache")),
+        code_version,
+        stop: &stopped,
+        bar: study::progress_bar(),
+    };
+    let outcome = pool.install(|| study::execute(&plan, &opts));
+    opts.bar.finish_and_clear();
+    for w in &outcome.warnings {
+        eprintln!("warning: {w}");
+    }
+    let analysis = report::analyse(&plan, &outcome);
+    let command: Vec<String> = std::env::args()
+        .enumerate()
+        .map(|(k, a)| if k == 0 { "sphlab".into() } else { a })
+        .collect();
+    let written = study::write_outputs(&out, &analysis, &command.join(" ")).map_err(|e| {
+        (
+            1,
+            format!("cannot write the study to {}: {e}", out.display()),
+        )
+    })?;
+    println!("{}", analysis.markdown_table());
+    println!("cost: {}", analysis.cost_sentence());
+    for p in &written {
+        eprintln!("wrote {}", p.display());
+    }
+    if outcome.interrupted {
+        eprintln!(
+            "interrupted: {} of {} runs finished; the files hold those",
+            outcome.records.len(),
+            plan.runs.len()
+        );
+        return Ok(ExitCode::from(130));
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 fn tui(case: Option<&str>) -> ExitCode {

@@ -1,0 +1,205 @@
+//! The study's two figures, drawn with the renderer's charts: error against wall-clock time
+//! (log–log, one point per run and error measure, each run labelled), and the probe curves of
+//! all runs over the experimental points or linear theory.
+
+use super::report::{Analysis, Errors};
+use crate::render::chart::{self, Chart, Mark, PALETTE, PointLabel, Series};
+use tiny_skia::{Pixmap, PixmapPaint, Transform};
+
+pub const COST_WIDTH: u32 = 1000;
+pub const COST_HEIGHT: u32 = 640;
+pub const PANEL_WIDTH: u32 = 1000;
+pub const PANEL_HEIGHT: u32 = 560;
+
+/// Greys for experimental points, so that colours stay with the runs.
+const DATA_GREYS: [[u8; 3]; 4] = [
+    [60, 60, 60],
+    [150, 150, 150],
+    [100, 100, 100],
+    [200, 200, 200],
+];
+
+/// How the cost chart names a run: its dx, or the knob's value, and its particle count.
+fn point_label(a: &Analysis, k: usize) -> String {
+    let rec = &a.outcome.records[k];
+    let run = &a.plan.runs[rec.run];
+    format!("{}, N = {}", run.short, rec.summary.fluid_particles)
+}
+
+/// Error against wall-clock time on log–log axes.
+pub fn cost_accuracy(a: &Analysis) -> Chart {
+    let recs = &a.outcome.records;
+    let mut series = Vec::new();
+    let mut colour = 0;
+    let mut add = |label: String, mark: Mark, f: &dyn Fn(&Errors) -> Option<f64>, t: usize| {
+        let points: Vec<(f64, f64)> = (0..recs.len())
+            .filter_map(|k| Some((recs[k].summary.wall_seconds, f(&a.errors[k][t])?)))
+            .filter(|p| p.1 > 0.0)
+            .collect();
+        if !points.is_empty() {
+            series.push(Series {
+                label,
+                points,
+                mark,
+                color: PALETTE[colour % PALETTE.len()],
+            });
+            colour += 1;
+        }
+    };
+    let reference = match a.plan.varied {
+        Some(_) => "the first run",
+        None => "the finest run",
+    };
+    for (t, target) in a.targets.iter().enumerate() {
+        let what = if target.theory_x.is_some() {
+            "RMS to linear theory".to_string()
+        } else if target.datasets.len() > 1 {
+            format!(
+                "RMS to the data (mean of {} datasets)",
+                target.datasets.len()
+            )
+        } else {
+            "RMS to the data".to_string()
+        };
+        let p = &target.probe;
+        add(format!("{p}: {what}"), Mark::Circle, &|e| e.primary(), t);
+        add(
+            format!("{p}: distance to the band of the data"),
+            Mark::Square,
+            &|e| e.band,
+            t,
+        );
+        add(
+            format!("{p}: difference to {reference}"),
+            Mark::Triangle,
+            &|e| e.to_reference,
+            t,
+        );
+    }
+    // One label per run, beside its highest point (the labels then sit above the others).
+    let labels = (0..recs.len())
+        .filter_map(|k| {
+            let x = recs[k].summary.wall_seconds;
+            let y = series
+                .iter()
+                .flat_map(|s| s.points.iter())
+                .filter(|p| p.0 == x)
+                .map(|p| p.1)
+                .fold(f64::NAN, f64::max);
+            y.is_finite().then(|| PointLabel {
+                x,
+                y,
+                text: point_label(a, k),
+            })
+        })
+        .collect();
+    let mut quantities: Vec<&str> = a.targets.iter().map(|t| t.unit.as_str()).collect();
+    quantities.dedup();
+    Chart {
+        title: format!("What accuracy costs, {}", a.plan.case.name()),
+        x_label: "wall-clock time [s]".into(),
+        y_label: format!("error [{}]", quantities.join(", ")),
+        series,
+        x_log: true,
+        y_log: true,
+        labels,
+    }
+}
+
+/// One chart per compared probe: every run's curve, with the data or theory.
+pub fn convergence_charts(a: &Analysis) -> Vec<Chart> {
+    let recs = &a.outcome.records;
+    a.targets
+        .iter()
+        .map(|target| {
+            // The curves over the compared range and a little beyond (a dam-break front stays
+            // at the end wall after T ≈ 3, which says nothing more).
+            let (w0, w1) = target.window;
+            let x_end = w1 + 0.1 * (w1 - w0).max(0.0);
+            let mut series: Vec<Series> = recs
+                .iter()
+                .enumerate()
+                .map(|(k, rec)| {
+                    let run = &a.plan.runs[rec.run];
+                    let label = match a.plan.varied {
+                        Some(_) => format!("{} (N = {})", run.label, rec.summary.fluid_particles),
+                        None => format!(
+                            "SPH, dx = {} m (N = {})",
+                            run.case.dx(),
+                            rec.summary.fluid_particles
+                        ),
+                    };
+                    Series {
+                        label,
+                        points: target
+                            .series(&rec.series)
+                            .into_iter()
+                            .filter(|p| p.0 <= x_end)
+                            .collect(),
+                        mark: Mark::Line,
+                        color: PALETTE[k % PALETTE.len()],
+                    }
+                })
+                .collect();
+            if let Some(rec) = recs.last()
+                && let Some(theory) = target.theory(&a.plan.runs[rec.run].case, &rec.series)
+            {
+                series.push(Series {
+                    label: "linear theory".into(),
+                    points: theory,
+                    mark: Mark::DashedLine,
+                    color: [0, 0, 0],
+                });
+            }
+            for (d, (label, points)) in target.datasets.iter().enumerate() {
+                series.push(Series {
+                    label: label.clone(),
+                    points: points.clone(),
+                    mark: Mark::MARKERS[d % Mark::MARKERS.len()],
+                    color: DATA_GREYS[d % DATA_GREYS.len()],
+                });
+            }
+            let title = match a.plan.varied {
+                Some(k) => format!("{} for each {k}, {}", target.probe, a.plan.case.name()),
+                None => format!(
+                    "{} at {} resolutions, {}",
+                    target.probe,
+                    recs.len(),
+                    a.plan.case.name()
+                ),
+            };
+            Chart {
+                title,
+                x_label: target.units.time_label().into(),
+                y_label: target.quantity.clone(),
+                series,
+                ..Chart::default()
+            }
+        })
+        .collect()
+}
+
+/// The convergence charts stacked in one image.
+pub fn convergence(a: &Analysis) -> Pixmap {
+    let charts = convergence_charts(a);
+    let panels = charts.len().max(1) as u32;
+    let mut out = Pixmap::new(PANEL_WIDTH, PANEL_HEIGHT * panels).expect("non-zero size");
+    out.fill(tiny_skia::Color::WHITE);
+    for (k, c) in charts.iter().enumerate() {
+        let panel = chart::draw(c, PANEL_WIDTH, PANEL_HEIGHT);
+        out.draw_pixmap(
+            0,
+            (k as u32 * PANEL_HEIGHT) as i32,
+            panel.as_ref(),
+            &PixmapPaint::default(),
+            Transform::identity(),
+            None,
+        );
+    }
+    out
+}
+
+/// The cost chart as an image.
+pub fn cost_accuracy_png(a: &Analysis) -> Pixmap {
+    chart::draw(&cost_accuracy(a), COST_WIDTH, COST_HEIGHT)
+}

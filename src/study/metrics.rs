@@ -1,0 +1,212 @@
+//! The numbers a study reports, as plain functions of (time, value) series so that each can be
+//! checked on synthetic data with a known answer. Series are sorted by time; a NaN value (a
+//! probe that found no water) is skipped wherever it would enter a sum.
+
+use crate::theory::experiments::{band, interpolate};
+
+/// Root-mean-square distance from the simulated series to the data points. The simulation is
+/// interpolated to each data point's time, so only times where data exist count; data outside
+/// the simulated time range are left out. None when no point could be compared.
+pub fn rms_to_points(sim: &[(f64, f64)], data: &[(f64, f64)]) -> Option<f64> {
+    let d: Vec<f64> = data
+        .iter()
+        .filter_map(|&(t, v)| Some(interpolate(sim, t)? - v))
+        .filter(|d| d.is_finite())
+        .collect();
+    rms(&d)
+}
+
+/// Mean signed difference simulation − data at the data's times (positive: the simulation is
+/// ahead or above), to tell an offset from scatter.
+pub fn mean_offset(sim: &[(f64, f64)], data: &[(f64, f64)]) -> Option<f64> {
+    let d: Vec<f64> = data
+        .iter()
+        .filter_map(|&(t, v)| Some(interpolate(sim, t)? - v))
+        .filter(|d| d.is_finite())
+        .collect();
+    (!d.is_empty()).then(|| d.iter().sum::<f64>() / d.len() as f64)
+}
+
+/// RMS distance from the simulation to the band the datasets span (0 inside it), evaluated at
+/// every data point's time: the honest measure when digitisations of one experiment disagree.
+pub fn band_distance(sim: &[(f64, f64)], datasets: &[&[(f64, f64)]]) -> Option<f64> {
+    let mut times: Vec<f64> = datasets
+        .iter()
+        .flat_map(|d| d.iter().map(|p| p.0))
+        .collect();
+    times.sort_by(f64::total_cmp);
+    times.dedup();
+    let d: Vec<f64> = times
+        .iter()
+        .filter_map(|&t| {
+            let z = interpolate(sim, t)?;
+            let (lo, hi) = band(datasets, t)?;
+            Some((lo - z).max(z - hi).max(0.0))
+        })
+        .filter(|d| d.is_finite())
+        .collect();
+    rms(&d)
+}
+
+/// RMS of a − b over the sample times the two series share (to 1e-9 s) within `window`:
+/// the self-convergence error when b is the finest run. Runs of one study sample their probes
+/// at the same times, so no interpolation blurs the difference.
+pub fn rms_difference(a: &[(f64, f64)], b: &[(f64, f64)], window: (f64, f64)) -> Option<f64> {
+    let (mut i, mut j) = (0, 0);
+    let mut d = Vec::new();
+    while i < a.len() && j < b.len() {
+        let (ta, tb) = (a[i].0, b[j].0);
+        if (ta - tb).abs() <= 1e-9 {
+            if ta >= window.0 - 1e-12 && ta <= window.1 + 1e-12 {
+                d.push(a[i].1 - b[j].1);
+            }
+            i += 1;
+            j += 1;
+        } else if ta < tb {
+            i += 1;
+        } else {
+            j += 1;
+        }
+    }
+    d.retain(|x| x.is_finite());
+    rms(&d)
+}
+
+/// Observed order of convergence between two resolutions with errors e1 at dx1 and e2 at dx2:
+/// e ∝ dx^p gives p = ln(e1/e2) / ln(dx1/dx2). None when it is undefined (an error of zero,
+/// equal spacings).
+pub fn observed_order(e1: f64, dx1: f64, e2: f64, dx2: f64) -> Option<f64> {
+    let p = (e1 / e2).ln() / (dx1 / dx2).ln();
+    (e1 > 0.0 && e2 > 0.0 && dx1 != dx2 && p.is_finite()).then_some(p)
+}
+
+/// Least-squares fit of y = c · x^p on log–log axes; returns (p, c). None with fewer than two
+/// distinct positive x.
+pub fn fit_power_law(points: &[(f64, f64)]) -> Option<(f64, f64)> {
+    let logs: Vec<(f64, f64)> = points
+        .iter()
+        .filter(|(x, y)| *x > 0.0 && *y > 0.0 && x.is_finite() && y.is_finite())
+        .map(|(x, y)| (x.ln(), y.ln()))
+        .collect();
+    let n = logs.len() as f64;
+    let mx = logs.iter().map(|p| p.0).sum::<f64>() / n;
+    let my = logs.iter().map(|p| p.1).sum::<f64>() / n;
+    let sxx: f64 = logs.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = logs.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    if logs.len() < 2 || sxx <= 1e-12 {
+        return None;
+    }
+    let p = sxy / sxx;
+    Some((p, (my - p * mx).exp()))
+}
+
+fn rms(d: &[f64]) -> Option<f64> {
+    (!d.is_empty()).then(|| (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-12 * (1.0 + b.abs())
+    }
+
+    /// z = 1 + T sampled every 0.1.
+    fn line() -> Vec<(f64, f64)> {
+        (0..=20)
+            .map(|k| k as f64 * 0.1)
+            .map(|t| (t, 1.0 + t))
+            .collect()
+    }
+
+    #[test]
+    fn rms_to_points_interpolates_and_skips_what_cannot_be_compared() {
+        // The data sit 0.1 below and 0.3 above the line, between its samples; the point at
+        // T = 5 lies beyond the run and must not count.
+        let data = [(0.55, 1.45), (1.25, 2.55), (5.0, 0.0)];
+        let expected = ((0.1f64.powi(2) + 0.3f64.powi(2)) / 2.0).sqrt();
+        assert!(close(rms_to_points(&line(), &data).unwrap(), expected));
+        assert!(close(
+            mean_offset(&line(), &data).unwrap(),
+            (0.1 - 0.3) / 2.0
+        ));
+        // A sample where the probe found no water is skipped (the data point next to it is not
+        // compared), not propagated.
+        let mut gap = line();
+        gap[5].1 = f64::NAN;
+        assert!(close(
+            rms_to_points(&gap, &[(0.5, 1.5), (1.0, 2.2)]).unwrap(),
+            0.2
+        ));
+        assert_eq!(rms_to_points(&line(), &[(9.0, 1.0)]), None);
+    }
+
+    #[test]
+    fn band_distance_is_zero_inside_and_the_gap_outside() {
+        let lo: Vec<(f64, f64)> = line().iter().map(|&(t, z)| (t, z - 0.2)).collect();
+        let hi: Vec<(f64, f64)> = line().iter().map(|&(t, z)| (t, z + 0.1)).collect();
+        assert_eq!(band_distance(&line(), &[&lo, &hi]), Some(0.0));
+        // 0.5 above the line: 0.4 above the band's top everywhere.
+        let above: Vec<(f64, f64)> = line().iter().map(|&(t, z)| (t, z + 0.5)).collect();
+        assert!(close(band_distance(&above, &[&lo, &hi]).unwrap(), 0.4));
+        // Below the band by 0.3 on half the times, inside on the other half.
+        let mixed: Vec<(f64, f64)> = line()
+            .iter()
+            .map(|&(t, z)| (t, if t < 0.95 { z - 0.5 } else { z }))
+            .collect();
+        let d = band_distance(&mixed, &[&lo, &hi]).unwrap();
+        assert!(close(d, (0.3f64.powi(2) * 10.0 / 21.0).sqrt()), "{d}");
+    }
+
+    #[test]
+    fn rms_difference_uses_shared_times_in_the_window() {
+        let a = line();
+        // b: every other sample of a, 0.2 lower, plus a time a lacks.
+        let mut b: Vec<(f64, f64)> = a.iter().step_by(2).map(|&(t, z)| (t, z - 0.2)).collect();
+        b.push((2.05, 100.0));
+        assert!(close(rms_difference(&a, &b, (0.0, 10.0)).unwrap(), 0.2));
+        // Only the first half differs: a window on the second half sees nothing.
+        let c: Vec<(f64, f64)> = a
+            .iter()
+            .map(|&(t, z)| (t, if t < 1.0 { z + 1.0 } else { z }))
+            .collect();
+        assert_eq!(rms_difference(&a, &c, (1.0, 2.0)), Some(0.0));
+        assert_eq!(rms_difference(&a, &c, (5.0, 6.0)), None);
+    }
+
+    #[test]
+    fn observed_order_recovers_the_exponent() {
+        // Errors of a second-order scheme, e = 3 dx², on a non-uniform refinement.
+        let dx = [0.02, 0.013, 0.01, 0.007];
+        let e: Vec<f64> = dx.iter().map(|d| 3.0 * d * d).collect();
+        for k in 0..3 {
+            let p = observed_order(e[k], dx[k], e[k + 1], dx[k + 1]).unwrap();
+            assert!((p - 2.0).abs() < 1e-12, "{p}");
+        }
+        // First order, errors growing as dx grows: still +1; an error that grows under
+        // refinement gives a negative order.
+        assert!((observed_order(0.2, 0.02, 0.1, 0.01).unwrap() - 1.0).abs() < 1e-12);
+        assert!(observed_order(0.1, 0.02, 0.2, 0.01).unwrap() < 0.0);
+        assert_eq!(observed_order(0.0, 0.02, 0.1, 0.01), None);
+        assert_eq!(observed_order(0.1, 0.01, 0.2, 0.01), None);
+    }
+
+    #[test]
+    fn power_law_fit_recovers_exponent_and_prefactor() {
+        let pts: Vec<(f64, f64)> = [800.0, 1800.0, 3200.0, 5000.0]
+            .iter()
+            .map(|&n: &f64| (n, 2e-4 * n.powf(1.5)))
+            .collect();
+        let (p, c) = fit_power_law(&pts).unwrap();
+        assert!(
+            (p - 1.5).abs() < 1e-12 && (c - 2e-4).abs() < 1e-15,
+            "{p} {c}"
+        );
+        // Scatter about the law: the least-squares slope of two points each side.
+        let noisy = [(1.0, 1.0), (1.0, 4.0), (10.0, 100.0), (10.0, 400.0)];
+        assert!((fit_power_law(&noisy).unwrap().0 - 2.0).abs() < 1e-12);
+        assert_eq!(fit_power_law(&[(3.0, 1.0), (3.0, 2.0)]), None);
+        assert_eq!(fit_power_law(&[(3.0, 1.0)]), None);
+    }
+}

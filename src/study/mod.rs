@@ -1,0 +1,599 @@
+//! `sphlab study`: what accuracy costs in time. A study runs one case several times — at
+//! several resolutions, or at one resolution with one knob (kernel, h/dx, density diffusion,
+//! Courant number) set to several values — and reports for each run its cost (particles, steps,
+//! wall-clock time) next to its error (against the case's experiments or linear theory, and
+//! against the finest run), with two figures.
+//!
+//! The stages are separate so that each can be tested alone: [`Plan`] turns the case and the
+//! options into the list of runs, [`execute`] runs them (or takes them from the [`cache`]),
+//! [`report`] computes the errors with [`metrics`] and writes the table, and [`figures`] draws.
+
+pub mod cache;
+pub mod figures;
+pub mod metrics;
+pub mod report;
+
+use crate::case::Case;
+use crate::case::schema::KernelChoice;
+use crate::run::{ProbeSeries, RunSummary};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::fmt;
+use std::ops::ControlFlow;
+use std::path::PathBuf;
+use std::str::FromStr;
+use std::time::Instant;
+
+/// A knob that trades accuracy for time, for `--vary KNOB=a,b`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Knob {
+    Kernel,
+    HOverDx,
+    DensityDiffusion,
+    Cfl,
+}
+
+impl Knob {
+    const ALL: [(&'static str, Knob); 4] = [
+        ("kernel", Knob::Kernel),
+        ("h_over_dx", Knob::HOverDx),
+        ("density_diffusion", Knob::DensityDiffusion),
+        ("cfl", Knob::Cfl),
+    ];
+
+    pub fn name(self) -> &'static str {
+        Self::ALL.iter().find(|k| k.1 == self).expect("listed").0
+    }
+
+    /// The case with this knob set to `value`, the run's label, and a description of the
+    /// change for the cache key ("" when the case already has that value: the run is then the
+    /// same as a resolution study's and shares its cache entry).
+    fn apply(self, case: &Case, value: &str) -> Result<(Case, String, String), String> {
+        let name = self.name();
+        let bad = |e: crate::case::CaseError| format!("--vary {name}={value}: {e}");
+        let number = || {
+            value.parse::<f64>().map_err(|_| {
+                format!("--vary {name} takes numbers like {name}=1.2,1.5, and {value:?} is not one")
+            })
+        };
+        let label = format!("{name} = {value}");
+        let spec = &case.spec;
+        let (varied, label, unchanged) = match self {
+            Knob::Kernel => {
+                let kernel = match value {
+                    "cubic_spline" => KernelChoice::CubicSpline,
+                    "wendland_c2" => KernelChoice::WendlandC2,
+                    _ => {
+                        return Err(format!(
+                            "--vary kernel: unknown kernel {value:?}: choose cubic_spline or \
+                             wendland_c2"
+                        ));
+                    }
+                };
+                // Wendland C2 needs h/dx ≥ 1.4 (see case validation); rather than refuse the
+                // comparison, raise h/dx and say so in the label, since that is part of its cost.
+                let h = spec.resolution.h_over_dx;
+                let raise = kernel == KernelChoice::WendlandC2 && h < 1.4;
+                let varied = case
+                    .with_spec(|s| {
+                        s.resolution.kernel = kernel;
+                        if raise {
+                            s.resolution.h_over_dx = 1.4;
+                        }
+                    })
+                    .map_err(bad)?;
+                let label = if raise {
+                    format!("{label} (h/dx = 1.4)")
+                } else {
+                    label
+                };
+                (varied, label, spec.resolution.kernel == kernel)
+            }
+            Knob::HOverDx => {
+                let v = number()?;
+                let varied = case
+                    .with_spec(|s| s.resolution.h_over_dx = v)
+                    .map_err(bad)?;
+                (varied, label, spec.resolution.h_over_dx == v)
+            }
+            Knob::Cfl => {
+                let v = number()?;
+                let varied = case.with_spec(|s| s.time.cfl = v).map_err(bad)?;
+                (varied, label, spec.time.cfl == v)
+            }
+            Knob::DensityDiffusion => {
+                let declared = spec.effects.density_diffusion.is_some();
+                match value {
+                    "on" if declared => (case.clone(), label, true),
+                    "on" => {
+                        return Err(format!(
+                            "--vary density_diffusion=on: {} declares no \
+                             [effects.density_diffusion] (with its delta) to switch on",
+                            case.path.display()
+                        ));
+                    }
+                    "off" => (
+                        case.without_effect("density_diffusion").map_err(bad)?,
+                        format!("{label} (delta-SPH term removed)"),
+                        false,
+                    ),
+                    _ => {
+                        return Err(format!(
+                            "--vary density_diffusion takes on and off, not {value:?}"
+                        ));
+                    }
+                }
+            }
+        };
+        let edit = if unchanged {
+            String::new()
+        } else {
+            label.clone()
+        };
+        Ok((varied, label, edit))
+    }
+}
+
+impl FromStr for Knob {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .iter()
+            .find(|k| k.0 == s)
+            .map(|k| k.1)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Self::ALL.iter().map(|k| k.0).collect();
+                format!("--vary: unknown knob {s:?}: choose {}", names.join(", "))
+            })
+    }
+}
+
+impl fmt::Display for Knob {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// `--vary KNOB=a,b`: a knob and the values to run it at.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Vary {
+    pub knob: Knob,
+    pub values: Vec<String>,
+}
+
+impl FromStr for Vary {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let Some((knob, values)) = s.split_once('=') else {
+            return Err(format!(
+                "--vary takes KNOB=a,b (e.g. kernel=cubic_spline,wendland_c2), got {s:?}"
+            ));
+        };
+        let knob: Knob = knob.trim().parse()?;
+        let values: Vec<String> = values.split(',').map(|v| v.trim().to_string()).collect();
+        if values.iter().any(String::is_empty) {
+            return Err(format!(
+                "--vary {knob}: empty value in {s:?}; list values like {knob}=a,b"
+            ));
+        }
+        if let Some(v) = values
+            .iter()
+            .enumerate()
+            .find_map(|(k, v)| values[..k].contains(v).then_some(v))
+        {
+            return Err(format!("--vary {knob}: {v:?} is listed twice"));
+        }
+        Ok(Self { knob, values })
+    }
+}
+
+/// Parses `--dx-list` ("0.0073,0.00487"): one or more numbers. Whether each makes a valid case
+/// is checked by [`Plan::resolutions`].
+pub fn parse_dx_list(arg: &str) -> Result<Vec<f64>, String> {
+    if arg.trim().is_empty() {
+        return Err("--dx-list needs at least one spacing, like 0.0073,0.00487".into());
+    }
+    arg.split(',')
+        .map(|item| {
+            item.trim().parse::<f64>().map_err(|_| {
+                format!(
+                    "--dx-list takes comma-separated spacings in metres like 0.0073,0.00487, \
+                     and {item:?} is not a number"
+                )
+            })
+        })
+        .collect()
+}
+
+/// One run of a study.
+#[derive(Clone, Debug)]
+pub struct PlannedRun {
+    /// How the table and the figures name it: the dx, or the knob's value.
+    pub label: String,
+    /// A shorter name for the progress bar and the figure labels: "dx = 0.005", "wendland_c2".
+    pub short: String,
+    pub case: Case,
+    /// The study's change to the case file besides dx, for the cache key ("" for none).
+    pub edit: String,
+}
+
+/// What a study runs.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    /// The case as loaded from its file.
+    pub case: Case,
+    /// Coarse to fine for a resolution study; in the order given for `--vary`.
+    pub runs: Vec<PlannedRun>,
+    /// Every run's end time [s].
+    pub until: f64,
+    /// The knob a `--vary` study varies; None for a resolution study.
+    pub varied: Option<Knob>,
+}
+
+fn end_time(case: &Case, until: Option<f64>) -> Result<f64, String> {
+    let until = until
+        .or_else(|| case.spec.study.as_ref().and_then(|s| s.end))
+        .unwrap_or(case.spec.time.end);
+    if until.is_finite() && until > 0.0 {
+        Ok(until)
+    } else {
+        Err(format!(
+            "--until must be a positive number of seconds, got {until}"
+        ))
+    }
+}
+
+fn at_dx(case: &Case, dx: f64, option: &str) -> Result<Case, String> {
+    case.clone()
+        .with_dx(dx)
+        .map_err(|e| format!("{option} {dx}: {}", e.message))
+}
+
+impl Plan {
+    /// A resolution study: the spacings of `dx_list`, else of the case's `[study]` table, run
+    /// coarse to fine to `until`, else the table's `end`, else the case's `time.end`.
+    pub fn resolutions(
+        case: &Case,
+        dx_list: Option<&[f64]>,
+        until: Option<f64>,
+    ) -> Result<Self, String> {
+        let (mut list, option) = match (dx_list, &case.spec.study) {
+            (Some(list), _) => (list.to_vec(), "--dx-list"),
+            (None, Some(study)) => (study.dx.clone(), "study.dx"),
+            (None, None) => {
+                return Err(format!(
+                    "{} has no [study] table: give --dx-list a,b,c or add a [study] table with \
+                     dx = [...] to the case",
+                    case.path.display()
+                ));
+            }
+        };
+        if list.is_empty() {
+            return Err(format!("{option} needs at least one spacing"));
+        }
+        list.sort_by(|a, b| b.total_cmp(a));
+        list.dedup();
+        let mut runs = Vec::new();
+        for dx in list {
+            runs.push(PlannedRun {
+                label: format!("dx = {dx}"),
+                short: format!("dx = {dx}"),
+                case: at_dx(case, dx, option)?,
+                edit: String::new(),
+            });
+        }
+        Ok(Self {
+            case: case.clone(),
+            runs,
+            until: end_time(case, until)?,
+            varied: None,
+        })
+    }
+
+    /// A knob study: `vary`'s values at one spacing, `dx` or the case's `resolution.dx`.
+    pub fn vary(
+        case: &Case,
+        vary: &Vary,
+        dx: Option<f64>,
+        until: Option<f64>,
+    ) -> Result<Self, String> {
+        let base = match dx {
+            Some(dx) => at_dx(case, dx, "--dx-list")?,
+            None => case.clone(),
+        };
+        let mut runs = Vec::new();
+        for value in &vary.values {
+            let (case, label, edit) = vary.knob.apply(&base, value)?;
+            runs.push(PlannedRun {
+                label,
+                short: value.clone(),
+                case,
+                edit,
+            });
+        }
+        Ok(Self {
+            case: case.clone(),
+            runs,
+            until: end_time(case, until)?,
+            varied: Some(vary.knob),
+        })
+    }
+
+    /// Relative cost of a run, for the progress bar: particles × steps × neighbours, which is
+    /// ∝ N^1.5 at fixed h/dx and Courant number (dt ∝ h).
+    pub fn estimated_cost(case: &Case, until: f64) -> f64 {
+        let s = &case.spec;
+        let dx = case.dx();
+        let fluid: f64 = s
+            .fluid_blocks
+            .iter()
+            .map(|b| (b.x[1] - b.x[0]) * (b.y[1] - b.y[0]))
+            .sum();
+        let walls = 2.0 * (s.tank.width + s.tank.height) * case.wall_layers() as f64 * dx;
+        let particles = (fluid + walls) / (dx * dx);
+        let steps = until * case.c0() / (s.time.cfl * case.h());
+        particles * steps * s.resolution.h_over_dx.powi(2)
+    }
+}
+
+/// A finished run of a study.
+#[derive(Clone, Debug)]
+pub struct Record {
+    /// Index into [`Plan::runs`].
+    pub run: usize,
+    pub series: ProbeSeries,
+    pub summary: RunSummary,
+    /// Taken from the cache rather than computed now.
+    pub reused: bool,
+}
+
+/// What [`execute`] did.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    /// The finished runs, in plan order.
+    pub records: Vec<Record>,
+    /// Ctrl-C stopped the study; `records` holds the runs finished before.
+    pub interrupted: bool,
+    /// Cache entries that could not be written (the study itself went on).
+    pub warnings: Vec<String>,
+}
+
+/// How [`execute`] runs.
+pub struct Options<'a> {
+    /// Folder of finished runs to reuse and extend; None: compute everything.
+    pub cache: Option<PathBuf>,
+    /// The code version in cache keys ([`cache::code_version`]).
+    pub code_version: String,
+    /// Polled between steps: true stops the study, keeping the finished runs (Ctrl-C).
+    pub stop: &'a (dyn Fn() -> bool + Sync),
+    /// One bar over the whole study ([`progress_bar`], or `ProgressBar::hidden()`).
+    pub bar: ProgressBar,
+}
+
+/// The study's progress bar: its length is the plan's total estimated cost, so that the ETA
+/// counts the fine runs for what they cost.
+pub fn progress_bar() -> ProgressBar {
+    let bar = ProgressBar::new(PROGRESS_UNITS);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:25.cyan/blue} {msg} [ETA {eta}]")
+            .expect("valid template"),
+    );
+    bar
+}
+
+const PROGRESS_UNITS: u64 = 100_000;
+
+/// Runs the plan, reusing cached runs, in the current rayon pool.
+pub fn execute(plan: &Plan, opts: &Options) -> Outcome {
+    let costs: Vec<f64> = plan
+        .runs
+        .iter()
+        .map(|r| Plan::estimated_cost(&r.case, plan.until))
+        .collect();
+    let total: f64 = costs.iter().sum();
+    let units = |done: f64| (PROGRESS_UNITS as f64 * done / total).round() as u64;
+    let bar = &opts.bar;
+    bar.set_length(PROGRESS_UNITS);
+    let log = |line: String| bar.suspend(|| eprintln!("{line}"));
+    let mut outcome = Outcome {
+        records: Vec::new(),
+        interrupted: false,
+        warnings: Vec::new(),
+    };
+    let mut done = 0.0;
+    let n = plan.runs.len();
+    for (k, run) in plan.runs.iter().enumerate() {
+        if (opts.stop)() {
+            outcome.interrupted = true;
+            break;
+        }
+        let key = cache::Key::new(
+            &opts.code_version,
+            &plan.case.source,
+            run.case.dx(),
+            plan.until,
+            &run.edit,
+        );
+        let dir = opts.cache.as_ref().map(|c| key.dir(c, plan.case.name()));
+        if let Some(hit) = dir.as_ref().and_then(|d| cache::load(d, &key)) {
+            log(format!(
+                "run {}/{n} {}: reused from {} ({} fluid particles, {:.1} s when computed)",
+                k + 1,
+                run.label,
+                dir.as_ref().expect("hit has a dir").display(),
+                hit.summary.fluid_particles,
+                hit.summary.wall_seconds
+            ));
+            outcome.records.push(Record {
+                run: k,
+                series: hit.series,
+                summary: hit.summary,
+                reused: true,
+            });
+            done += costs[k];
+            bar.set_position(units(done));
+            continue;
+        }
+        bar.set_message(format!("{}/{n} {}: setting up", k + 1, run.short));
+        let mut last_draw: Option<Instant> = None;
+        let until = plan.until;
+        let tick = |sim: &crate::sph::Simulation| {
+            if last_draw.is_none_or(|t| t.elapsed().as_millis() >= 200) {
+                last_draw = Some(Instant::now());
+                bar.set_position(units(done + costs[k] * (sim.t / until).min(1.0)));
+                bar.set_message(format!("{}/{n} {}: t = {:.3} s", k + 1, run.short, sim.t));
+            }
+            if (opts.stop)() {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        };
+        let out = crate::run::run(&run.case, until, tick);
+        if out.summary.interrupted {
+            outcome.interrupted = true;
+            break;
+        }
+        let s = &out.summary;
+        log(format!(
+            "run {}/{n} {}: {} fluid particles, {} steps in {:.1} s{}",
+            k + 1,
+            run.label,
+            s.fluid_particles,
+            s.steps,
+            s.wall_seconds,
+            s.failure.as_ref().map_or(String::new(), |f| format!(
+                ", stopped by a health check {f}"
+            ))
+        ));
+        if let Some(dir) = &dir
+            && let Err(e) = cache::store(dir, &key, &out.series, &out.summary)
+        {
+            outcome
+                .warnings
+                .push(format!("cannot cache the run in {}: {e}", dir.display()));
+        }
+        outcome.records.push(Record {
+            run: k,
+            series: out.series,
+            summary: out.summary,
+            reused: false,
+        });
+        done += costs[k];
+        bar.set_position(units(done));
+    }
+    outcome
+}
+
+/// Writes study.csv, study.md, cost_accuracy.png and convergence.png into `dir` (each
+/// atomically, so that an interrupted write never leaves half a file); returns their paths.
+/// `command` is the command line, recorded in study.md.
+pub fn write_outputs(
+    dir: &std::path::Path,
+    analysis: &report::Analysis,
+    command: &str,
+) -> std::io::Result<Vec<PathBuf>> {
+    use crate::output::write_atomic;
+    std::fs::create_dir_all(dir)?;
+    let mut written = Vec::new();
+    let mut put = |name: &str, bytes: &[u8]| -> std::io::Result<()> {
+        let path = dir.join(name);
+        write_atomic(&path, bytes)?;
+        written.push(path);
+        Ok(())
+    };
+    put("study.csv", analysis.csv().as_bytes())?;
+    put("study.md", analysis.markdown(command).as_bytes())?;
+    let png = |p: tiny_skia::Pixmap| p.encode_png().map_err(std::io::Error::other);
+    put(
+        "cost_accuracy.png",
+        &png(figures::cost_accuracy_png(analysis))?,
+    )?;
+    put("convergence.png", &png(figures::convergence(analysis))?)?;
+    Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn dam_break() -> Case {
+        Case::load(Path::new("cases/dam_break.toml")).unwrap()
+    }
+
+    #[test]
+    fn vary_parses_and_rejects() {
+        let v: Vary = "kernel=cubic_spline, wendland_c2".parse().unwrap();
+        assert_eq!(v.knob, Knob::Kernel);
+        assert_eq!(v.values, ["cubic_spline", "wendland_c2"]);
+        for bad in [
+            "kernel",
+            "colour=red",
+            "cfl=0.2,,0.1",
+            "cfl=0.2,0.2",
+            "cfl=",
+        ] {
+            assert!(bad.parse::<Vary>().is_err(), "{bad}");
+        }
+        assert!(parse_dx_list("0.01, 0.005").unwrap() == [0.01, 0.005]);
+        assert!(parse_dx_list("").is_err() && parse_dx_list("0.01,x").is_err());
+    }
+
+    #[test]
+    fn knobs_edit_the_case() {
+        let case = dam_break();
+        let plan = |s: &str| Plan::vary(&case, &s.parse().unwrap(), Some(0.01), Some(0.1));
+        let p = plan("kernel=cubic_spline,wendland_c2").unwrap();
+        assert_eq!(p.runs[0].edit, "", "the case's own kernel is no edit");
+        let w = &p.runs[1].case.spec.resolution;
+        assert_eq!((w.kernel, w.h_over_dx), (KernelChoice::WendlandC2, 1.4));
+        assert!(
+            p.runs[1].label.contains("h/dx = 1.4"),
+            "{}",
+            p.runs[1].label
+        );
+        assert_eq!(p.runs[1].case.dx(), 0.01);
+        let p = plan("density_diffusion=on,off").unwrap();
+        assert!(p.runs[0].case.spec.effects.density_diffusion.is_some());
+        assert!(p.runs[1].case.spec.effects.density_diffusion.is_none());
+        let p = plan("cfl=0.25,0.15").unwrap();
+        assert_eq!(p.runs[1].case.spec.time.cfl, 0.15);
+        assert_eq!(plan("h_over_dx=1.5").unwrap().runs[0].case.h(), 0.015);
+        for bad in [
+            "h_over_dx=5",
+            "cfl=2",
+            "cfl=fast",
+            "kernel=gauss",
+            "density_diffusion=x",
+        ] {
+            let e = plan(bad).unwrap_err();
+            assert!(e.starts_with("--vary"), "{bad}: {e}");
+        }
+        let plain = case.without_effect("density_diffusion").unwrap();
+        let on: Vary = "density_diffusion=on".parse().unwrap();
+        assert!(Plan::vary(&plain, &on, None, None).is_err());
+    }
+
+    #[test]
+    fn resolutions_run_coarse_to_fine_from_the_case_or_the_list() {
+        let case = dam_break();
+        let p = Plan::resolutions(&case, None, None).unwrap();
+        let dx: Vec<f64> = p.runs.iter().map(|r| r.case.dx()).collect();
+        assert_eq!(dx, case.spec.study.as_ref().unwrap().dx);
+        assert_eq!(p.until, case.spec.study.as_ref().unwrap().end.unwrap());
+        let p = Plan::resolutions(&case, Some(&[0.01, 0.02, 0.01]), Some(0.3)).unwrap();
+        let dx: Vec<f64> = p.runs.iter().map(|r| r.case.dx()).collect();
+        assert_eq!((dx, p.until), (vec![0.02, 0.01], 0.3));
+        for (list, until) in [(vec![], None), (vec![0.0], None), (vec![0.01], Some(-1.0))] {
+            assert!(Plan::resolutions(&case, Some(&list), until).is_err());
+        }
+        // Halving dx doubles the steps and multiplies the particles by 2 (walls) to 4 (fluid).
+        let c = |dx| Plan::estimated_cost(&case.clone().with_dx(dx).unwrap(), 0.1);
+        let ratio = c(0.005) / c(0.01);
+        assert!((4.0..=8.0).contains(&ratio), "{ratio}");
+        assert!(
+            (c(0.01) * 2.0 - Plan::estimated_cost(&case.clone().with_dx(0.01).unwrap(), 0.2)).abs()
+                < 1e-6 * c(0.01)
+        );
+    }
+}

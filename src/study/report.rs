@@ -1,0 +1,999 @@
+//! A study's numbers and its table: which probes are compared with what (the case's
+//! experiments, or linear theory for a rectangular tank), in which units, the errors of every
+//! run, the cost fit, and study.csv / study.md.
+
+use super::metrics::{
+    band_distance, fit_power_law, mean_offset, observed_order, rms_difference, rms_to_points,
+};
+use super::{Outcome, Plan};
+use crate::case::Case;
+use crate::case::schema::{KernelChoice, ProbeKind};
+use crate::run::ProbeSeries;
+use crate::theory::experiments::G;
+use crate::theory::sloshing::{LinearSloshing, SineSum};
+use std::fmt::Write as _;
+
+/// The units a probe is compared in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Units {
+    /// The dam-break papers' form: T = t·sqrt(2g/L) and value/L.
+    Nondimensional { length: f64 },
+    /// Elevation above the still level in mm, against t in seconds (linear sloshing theory).
+    ElevationMm { depth: f64 },
+    /// Seconds and metres (or pascals).
+    Si,
+}
+
+impl Units {
+    /// (t, value) in SI to these units.
+    pub fn apply(self, t: f64, v: f64) -> (f64, f64) {
+        match self {
+            Units::Nondimensional { length } => (t * (2.0 * G / length).sqrt(), v / length),
+            Units::ElevationMm { depth } => (t, 1000.0 * (v - depth)),
+            Units::Si => (t, v),
+        }
+    }
+
+    pub fn time_label(self) -> &'static str {
+        match self {
+            Units::Nondimensional { .. } => "T = t·sqrt(2g/L)",
+            _ => "t [s]",
+        }
+    }
+}
+
+/// A probe the study compares, with what and how.
+#[derive(Clone, Debug)]
+pub struct Target {
+    pub probe: String,
+    pub units: Units,
+    /// Name of the compared quantity in `units`, for axes: "z/L" or "y1 - H [mm]".
+    pub quantity: String,
+    /// Its unit, for the table: "z/L", "mm" or "m".
+    pub unit: String,
+    /// Experimental datasets (label, points in `units`), cut to what the run can show.
+    pub datasets: Vec<(String, Vec<(f64, f64)>)>,
+    /// The probe's x, when it is compared with linear sloshing theory.
+    pub theory_x: Option<f64>,
+    /// The times (in `units`) over which runs are compared with each other: the data's range,
+    /// the theory's validity, or the whole run.
+    pub window: (f64, f64),
+    /// How a larger value reads ("ahead of" for a front, "above" for a height).
+    pub larger: &'static str,
+    pub smaller: &'static str,
+}
+
+/// Linear sloshing theory applies to one block of water filling the width of an unobstructed
+/// tank, at rest or shaken (`still_water`, `sloshing`).
+fn linear_theory(case: &Case) -> Option<LinearSloshing> {
+    let s = &case.spec;
+    let [block] = s.fluid_blocks.as_slice() else {
+        return None;
+    };
+    let fills = block.x[0] <= 1e-12 && (block.x[1] - s.tank.width).abs() <= 1e-12;
+    if !fills || block.y[0] > 1e-12 || !s.obstacles.is_empty() {
+        return None;
+    }
+    Some(LinearSloshing {
+        length: s.tank.width,
+        depth: block.y[1],
+        g: case.gravity(),
+        motion: case.tank_motion().unwrap_or(SineSum { terms: Vec::new() }),
+        modes: 20,
+    })
+}
+
+/// What the case's probes are compared with: each probe that has experimental data; else, in a
+/// tank where linear theory applies, each surface probe; else (nothing to compare with) each
+/// front and surface probe, between runs only.
+pub fn targets(case: &Case, until: f64) -> Vec<Target> {
+    let s = &case.spec;
+    let mut out = Vec::new();
+    for p in &s.probes {
+        let refs: Vec<_> = case
+            .references
+            .iter()
+            .filter(|r| r.probe == p.name)
+            .collect();
+        let Some(first) = refs.first() else {
+            continue;
+        };
+        let units = first
+            .length_scale
+            .map_or(Units::Si, |length| Units::Nondimensional { length });
+        // Data beyond the probe's line (a longer channel than this tank) or the run's end
+        // cannot be compared.
+        let reach = match p.kind {
+            ProbeKind::Front => s.tank.width,
+            ProbeKind::Surface => s.tank.height,
+            ProbeKind::Pressure => f64::INFINITY,
+        };
+        let datasets: Vec<(String, Vec<(f64, f64)>)> = refs
+            .iter()
+            .map(|d| {
+                let pts = d
+                    .si_points()
+                    .into_iter()
+                    .filter(|&(t, v)| t <= until * (1.0 + 1e-9) && v <= reach * (1.0 + 1e-9))
+                    .map(|(t, v)| units.apply(t, v))
+                    .collect();
+                (d.label.clone(), pts)
+            })
+            .collect();
+        let times = datasets.iter().flat_map(|d| d.1.iter().map(|p| p.0));
+        let window = times.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
+            (a.min(t), b.max(t))
+        });
+        let symbol = match p.kind {
+            ProbeKind::Front => "z".to_string(),
+            ProbeKind::Surface => "h".to_string(),
+            ProbeKind::Pressure => p.name.clone(),
+        };
+        let (quantity, unit) = match units {
+            Units::Nondimensional { .. } => (format!("{symbol}/L"), format!("{symbol}/L")),
+            _ => (format!("{} [m]", p.name), "m".to_string()),
+        };
+        out.push(Target {
+            probe: p.name.clone(),
+            units,
+            quantity,
+            unit,
+            datasets,
+            theory_x: None,
+            window,
+            larger: if p.kind == ProbeKind::Front {
+                "ahead of"
+            } else {
+                "above"
+            },
+            smaller: if p.kind == ProbeKind::Front {
+                "behind"
+            } else {
+                "below"
+            },
+        });
+    }
+    if !out.is_empty() {
+        return out;
+    }
+    let theory = linear_theory(case);
+    let theory_end = s
+        .study
+        .as_ref()
+        .and_then(|st| st.theory_end)
+        .unwrap_or(until)
+        .min(until);
+    for p in &s.probes {
+        let (ProbeKind::Surface, Some(x)) = (p.kind, p.x) else {
+            continue;
+        };
+        if let Some(th) = &theory {
+            out.push(Target {
+                probe: p.name.clone(),
+                units: Units::ElevationMm { depth: th.depth },
+                quantity: format!("{} - H [mm]", p.name),
+                unit: "mm".into(),
+                datasets: Vec::new(),
+                theory_x: Some(x),
+                window: (0.0, theory_end),
+                larger: "above",
+                smaller: "below",
+            });
+        }
+    }
+    if !out.is_empty() {
+        return out;
+    }
+    for p in &s.probes {
+        if matches!(p.kind, ProbeKind::Front | ProbeKind::Surface) {
+            out.push(Target {
+                probe: p.name.clone(),
+                units: Units::Si,
+                quantity: format!("{} [m]", p.name),
+                unit: "m".into(),
+                datasets: Vec::new(),
+                theory_x: None,
+                window: (0.0, until),
+                larger: "above",
+                smaller: "below",
+            });
+        }
+    }
+    out
+}
+
+impl Target {
+    /// The run's probe series in this target's units.
+    pub fn series(&self, series: &ProbeSeries) -> Vec<(f64, f64)> {
+        series
+            .column(&self.probe)
+            .unwrap_or_default()
+            .into_iter()
+            .map(|(t, v)| self.units.apply(t, v))
+            .collect()
+    }
+
+    /// Linear theory at the run's sample times up to the window's end, in this target's units.
+    pub fn theory(&self, case: &Case, series: &ProbeSeries) -> Option<Vec<(f64, f64)>> {
+        let (x, theory) = (self.theory_x?, linear_theory(case)?);
+        Some(
+            series
+                .times
+                .iter()
+                .filter(|&&t| t <= self.window.1 + 1e-12)
+                .map(|&t| (t, 1000.0 * theory.elevation(x, t)))
+                .collect(),
+        )
+    }
+}
+
+/// The errors of one run for one target (None: not applicable or nothing to compare).
+#[derive(Clone, Debug, Default)]
+pub struct Errors {
+    /// RMS distance to each dataset of the target.
+    pub data: Vec<Option<f64>>,
+    /// Mean signed difference to each dataset.
+    pub offset: Vec<Option<f64>>,
+    /// RMS distance to the band of the datasets (with two or more datasets).
+    pub band: Option<f64>,
+    /// RMS difference to linear theory over the window.
+    pub theory: Option<f64>,
+    /// RMS difference to the study's reference run (the finest; for `--vary`, the first).
+    pub to_reference: Option<f64>,
+    /// Observed order of convergence from this run's and the previous run's `to_reference`.
+    pub order: Option<f64>,
+}
+
+impl Errors {
+    /// One number for "how far from the reference" (data or theory): the mean over datasets.
+    pub fn primary(&self) -> Option<f64> {
+        if let Some(t) = self.theory {
+            return Some(t);
+        }
+        let d: Vec<f64> = self.data.iter().flatten().copied().collect();
+        (!d.is_empty()).then(|| d.iter().sum::<f64>() / d.len() as f64)
+    }
+}
+
+/// A power law fitted to the runs' cost.
+#[derive(Clone, Copy, Debug)]
+pub struct CostFit {
+    /// wall time ∝ N^p, N = fluid particles.
+    pub p: f64,
+    /// wall time ∝ (fluid + wall particles)^p_all.
+    pub p_all: f64,
+    /// steps ∝ N^q.
+    pub q_steps: f64,
+    pub runs: usize,
+}
+
+/// The study's numbers.
+pub struct Analysis<'a> {
+    pub plan: &'a Plan,
+    pub outcome: &'a Outcome,
+    pub targets: Vec<Target>,
+    /// errors[record][target].
+    pub errors: Vec<Vec<Errors>>,
+    /// The record the others are compared with (self-convergence).
+    pub reference: Option<usize>,
+    pub cost: Option<CostFit>,
+}
+
+pub fn analyse<'a>(plan: &'a Plan, outcome: &'a Outcome) -> Analysis<'a> {
+    let targets = targets(&plan.case, plan.until);
+    let records = &outcome.records;
+    // Self-convergence against the finest run; a knob study has no finest: its first value
+    // is the baseline.
+    let reference = match plan.varied {
+        Some(_) => (!records.is_empty()).then_some(0),
+        None => (0..records.len()).min_by(|&a, &b| {
+            let dx = |k: usize| plan.runs[records[k].run].case.dx();
+            dx(a).total_cmp(&dx(b))
+        }),
+    };
+    let mut errors: Vec<Vec<Errors>> = records
+        .iter()
+        .map(|rec| {
+            let case = &plan.runs[rec.run].case;
+            targets
+                .iter()
+                .map(|target| {
+                    let sim = target.series(&rec.series);
+                    let sets: Vec<&[(f64, f64)]> =
+                        target.datasets.iter().map(|d| d.1.as_slice()).collect();
+                    let to_reference = reference.and_then(|r| {
+                        let other = target.series(&records[r].series);
+                        rms_difference(&sim, &other, target.window)
+                    });
+                    Errors {
+                        data: sets.iter().map(|d| rms_to_points(&sim, d)).collect(),
+                        offset: sets.iter().map(|d| mean_offset(&sim, d)).collect(),
+                        band: (sets.len() >= 2)
+                            .then(|| band_distance(&sim, &sets))
+                            .flatten(),
+                        theory: target
+                            .theory(case, &rec.series)
+                            .and_then(|th| rms_difference(&sim, &th, target.window)),
+                        to_reference,
+                        order: None,
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    if plan.varied.is_none() {
+        let dx = |k: usize| plan.runs[records[k].run].case.dx();
+        for k in 1..records.len() {
+            let (before, after) = errors.split_at_mut(k);
+            for (prev, this) in before[k - 1].iter().zip(after[0].iter_mut()) {
+                if let (Some(e1), Some(e2)) = (prev.to_reference, this.to_reference) {
+                    this.order = observed_order(e1, dx(k - 1), e2, dx(k));
+                }
+            }
+        }
+    }
+    let cost = match plan.varied {
+        Some(_) => None,
+        None => {
+            let pts = |f: &dyn Fn(&crate::run::RunSummary) -> (f64, f64)| -> Vec<(f64, f64)> {
+                records.iter().map(|r| f(&r.summary)).collect()
+            };
+            let fluid = |s: &crate::run::RunSummary| s.fluid_particles as f64;
+            let p = fit_power_law(&pts(&|s| (fluid(s), s.wall_seconds)));
+            let p_all = fit_power_law(&pts(&|s| {
+                (
+                    (s.fluid_particles + s.wall_particles) as f64,
+                    s.wall_seconds,
+                )
+            }));
+            let q = fit_power_law(&pts(&|s| (fluid(s), s.steps as f64)));
+            match (p, p_all, q) {
+                (Some(p), Some(p_all), Some(q)) => Some(CostFit {
+                    p: p.0,
+                    p_all: p_all.0,
+                    q_steps: q.0,
+                    runs: records.len(),
+                }),
+                _ => None,
+            }
+        }
+    };
+    Analysis {
+        plan,
+        outcome,
+        targets,
+        errors,
+        reference,
+        cost,
+    }
+}
+
+/// A table cell.
+enum Cell {
+    Text(String),
+    Int(u64),
+    /// A number shown in study.md with this many significant digits.
+    Num(Option<f64>, usize),
+    /// A number shown as given (a dx from the command line or the case file).
+    Exact(f64),
+}
+
+struct Column {
+    csv: String,
+    md: String,
+    cells: Vec<Cell>,
+}
+
+/// `Koshizuka & Oka (1996), digitisation b` → `koshizuka_oka_1996_digitisation_b`.
+fn slug(s: &str) -> String {
+    let mut out = String::new();
+    for c in s.chars() {
+        if c.is_ascii_alphanumeric() {
+            out.push(c.to_ascii_lowercase());
+        } else if !out.ends_with('_') && !out.is_empty() {
+            out.push('_');
+        }
+    }
+    out.trim_end_matches('_').to_string()
+}
+
+/// `v` with `digits` significant digits, without exponent for ordinary magnitudes.
+pub fn significant(v: f64, digits: usize) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let mag = v.abs().log10().floor() as i32;
+    if !(-4..6).contains(&mag) {
+        return format!("{v:.*e}", digits.saturating_sub(1));
+    }
+    let decimals = (digits as i32 - 1 - mag).max(0) as usize;
+    format!("{v:.decimals$}")
+}
+
+impl Analysis<'_> {
+    fn reference_name(&self) -> String {
+        match self.reference {
+            Some(r) => {
+                let run = &self.plan.runs[self.outcome.records[r].run];
+                match self.plan.varied {
+                    Some(_) => run.label.clone(),
+                    None => format!("the finest run (dx = {})", run.case.dx()),
+                }
+            }
+            None => "no run".into(),
+        }
+    }
+
+    fn columns(&self) -> Vec<Column> {
+        let recs = &self.outcome.records;
+        let runs = |r: &super::Record| &self.plan.runs[r.run];
+        let mut cols = Vec::new();
+        let mut col = |csv: &str, md: &str, cells: Vec<Cell>| {
+            cols.push(Column {
+                csv: csv.into(),
+                md: md.into(),
+                cells,
+            })
+        };
+        col(
+            "run",
+            "run",
+            recs.iter()
+                .map(|r| Cell::Text(runs(r).label.clone()))
+                .collect(),
+        );
+        col(
+            "dx",
+            "dx [m]",
+            recs.iter()
+                .map(|r| Cell::Exact(runs(r).case.dx()))
+                .collect(),
+        );
+        col(
+            "h_over_dx",
+            "h/dx",
+            recs.iter()
+                .map(|r| Cell::Num(Some(runs(r).case.spec.resolution.h_over_dx), 3))
+                .collect(),
+        );
+        col(
+            "kernel",
+            "kernel",
+            recs.iter()
+                .map(|r| {
+                    Cell::Text(match runs(r).case.spec.resolution.kernel {
+                        KernelChoice::CubicSpline => "cubic_spline".into(),
+                        KernelChoice::WendlandC2 => "wendland_c2".into(),
+                    })
+                })
+                .collect(),
+        );
+        col(
+            "cfl",
+            "CFL",
+            recs.iter()
+                .map(|r| Cell::Num(Some(runs(r).case.spec.time.cfl), 3))
+                .collect(),
+        );
+        col(
+            "fluid_particles",
+            "fluid particles",
+            recs.iter()
+                .map(|r| Cell::Int(r.summary.fluid_particles as u64))
+                .collect(),
+        );
+        col(
+            "wall_particles",
+            "wall particles",
+            recs.iter()
+                .map(|r| Cell::Int(r.summary.wall_particles as u64))
+                .collect(),
+        );
+        col(
+            "steps",
+            "steps",
+            recs.iter().map(|r| Cell::Int(r.summary.steps)).collect(),
+        );
+        col(
+            "wall_seconds",
+            "wall-clock [s]",
+            recs.iter()
+                .map(|r| Cell::Num(Some(r.summary.wall_seconds), 3))
+                .collect(),
+        );
+        col(
+            "particle_steps_per_second",
+            "particle-steps/s",
+            recs.iter()
+                .map(|r| Cell::Num(Some(r.summary.particle_steps_per_second), 3))
+                .collect(),
+        );
+        for (t, target) in self.targets.iter().enumerate() {
+            let q = &target.unit;
+            let err = |f: &dyn Fn(&Errors) -> Option<f64>, digits| -> Vec<Cell> {
+                self.errors
+                    .iter()
+                    .map(|e| Cell::Num(f(&e[t]), digits))
+                    .collect()
+            };
+            for (d, (label, _)) in target.datasets.iter().enumerate() {
+                col(
+                    &format!("rms_{}_{}", target.probe, slug(label)),
+                    &format!("RMS to {label} [{q}]"),
+                    err(&|e| e.data[d], 3),
+                );
+            }
+            if target.datasets.len() >= 2 {
+                col(
+                    &format!("band_distance_{}", target.probe),
+                    &format!("distance to the data band [{q}]"),
+                    err(&|e| e.band, 3),
+                );
+            }
+            if target.theory_x.is_some() {
+                col(
+                    &format!("rms_{}_linear_theory", target.probe),
+                    &format!("{} RMS to linear theory [mm]", target.probe),
+                    err(&|e| e.theory, 3),
+                );
+            }
+            let what = match self.plan.varied {
+                Some(_) => "first",
+                None => "finest",
+            };
+            col(
+                &format!("diff_to_{what}_{}", target.probe),
+                &format!("{} vs {what} [{q}]", target.probe),
+                err(&|e| e.to_reference, 3),
+            );
+            if self.plan.varied.is_none() {
+                col(
+                    &format!("order_{}", target.probe),
+                    &format!("{} order", target.probe),
+                    err(&|e| e.order, 2),
+                );
+            }
+        }
+        col(
+            "reused",
+            "computed",
+            recs.iter()
+                .map(|r| Cell::Text(if r.reused { "reused" } else { "now" }.into()))
+                .collect(),
+        );
+        col(
+            "failure",
+            "health",
+            recs.iter()
+                .map(|r| Cell::Text(r.summary.failure.clone().unwrap_or_else(|| "ok".into())))
+                .collect(),
+        );
+        cols
+    }
+
+    /// study.csv: one row per finished run, numbers at full precision, empty where undefined.
+    pub fn csv(&self) -> String {
+        let cols = self.columns();
+        let quote = |s: &str| {
+            if s.contains([',', '"', '\n']) {
+                format!("\"{}\"", s.replace('"', "\"\""))
+            } else {
+                s.to_string()
+            }
+        };
+        let mut out = cols
+            .iter()
+            .map(|c| c.csv.clone())
+            .collect::<Vec<_>>()
+            .join(",");
+        out.push('\n');
+        for k in 0..self.outcome.records.len() {
+            let row: Vec<String> = cols
+                .iter()
+                .map(|c| match &c.cells[k] {
+                    Cell::Text(s) => quote(s),
+                    Cell::Int(n) => n.to_string(),
+                    Cell::Num(v, _) => v.map_or(String::new(), |v| v.to_string()),
+                    Cell::Exact(v) => v.to_string(),
+                })
+                .collect();
+            out.push_str(&row.join(","));
+            out.push('\n');
+        }
+        out
+    }
+
+    /// The markdown table: only the columns that say something for this study (the knob's
+    /// columns only when varied, the health column only when a run failed).
+    pub fn markdown_table(&self) -> String {
+        let cols = self.columns();
+        let recs = &self.outcome.records;
+        use super::Knob;
+        let varied = self.plan.varied;
+        let shown = |name: &str| match name {
+            "run" => varied.is_some(),
+            "h_over_dx" => matches!(varied, Some(Knob::Kernel | Knob::HOverDx)),
+            "kernel" => matches!(varied, Some(Knob::Kernel)),
+            "cfl" => matches!(varied, Some(Knob::Cfl)),
+            "failure" => recs.iter().any(|r| r.summary.failure.is_some()),
+            _ => true,
+        };
+        let cols: Vec<&Column> = cols.iter().filter(|c| shown(&c.csv)).collect();
+        let mut out = String::new();
+        let header: Vec<&str> = cols.iter().map(|c| c.md.as_str()).collect();
+        writeln!(out, "| {} |", header.join(" | ")).unwrap();
+        writeln!(out, "|{}", "---|".repeat(cols.len())).unwrap();
+        for k in 0..recs.len() {
+            let row: Vec<String> = cols
+                .iter()
+                .map(|c| match &c.cells[k] {
+                    Cell::Text(s) => s.replace('|', "\\|"),
+                    Cell::Int(n) => n.to_string(),
+                    Cell::Num(None, _) => "—".into(),
+                    Cell::Num(Some(v), d) if c.csv == "particle_steps_per_second" => {
+                        format!("{} M", significant(v / 1e6, *d))
+                    }
+                    Cell::Num(Some(v), d) => significant(*v, *d),
+                    Cell::Exact(v) => v.to_string(),
+                })
+                .collect();
+            writeln!(out, "| {} |", row.join(" | ")).unwrap();
+        }
+        out
+    }
+
+    /// The cost model in one sentence, or why there is none.
+    pub fn cost_sentence(&self) -> String {
+        match self.cost {
+            Some(c) => format!(
+                "wall time ∝ N^{:.2} (least squares on log–log axes over {} runs, N = fluid \
+                 particles; expected ≈ 1.5 in 2D: the work per step ∝ N and the number of steps \
+                 ∝ 1/dx ∝ N^0.5, here measured as N^{:.2}). Counting the wall particles too \
+                 (they grow only like N^0.5), wall time ∝ (fluid + wall particles)^{:.2}.",
+                c.p, c.runs, c.q_steps, c.p_all
+            ),
+            None => match self.plan.varied {
+                Some(_) => "no cost fit: every run has the same dx.".into(),
+                None => "no cost fit: it needs two runs with different particle counts.".into(),
+            },
+        }
+    }
+
+    /// The closing note: what the numbers show, said from the numbers.
+    fn findings(&self) -> Vec<String> {
+        let recs = &self.outcome.records;
+        let mut out = Vec::new();
+        if recs.len() < 2 {
+            out.push("Too few runs finished to compare.".into());
+            return out;
+        }
+        let name = |k: usize| self.plan.runs[recs[k].run].label.clone();
+        let trend = |values: &[(usize, f64)], what: &str, unit: &str| -> String {
+            let list: Vec<String> = values
+                .iter()
+                .map(|&(k, v)| format!("{} at {}", significant(v, 3), name(k)))
+                .collect();
+            let falls = values.windows(2).all(|w| w[1].1 < w[0].1);
+            let verdict = if self.plan.varied.is_some() {
+                let best = values
+                    .iter()
+                    .min_by(|a, b| a.1.total_cmp(&b.1))
+                    .expect("non-empty");
+                format!("smallest with {}", name(best.0))
+            } else if falls {
+                "it falls at every refinement".to_string()
+            } else {
+                let best = values
+                    .iter()
+                    .min_by(|a, b| a.1.total_cmp(&b.1))
+                    .expect("non-empty");
+                format!(
+                    "it does not fall steadily with dx: smallest at {}",
+                    name(best.0)
+                )
+            };
+            format!("{what} [{unit}]: {}; {verdict}.", list.join(", "))
+        };
+        for (t, target) in self.targets.iter().enumerate() {
+            let series = |f: &dyn Fn(&Errors) -> Option<f64>| -> Vec<(usize, f64)> {
+                (0..recs.len())
+                    .filter_map(|k| f(&self.errors[k][t]).map(|v| (k, v)))
+                    .collect()
+            };
+            let q = &target.unit;
+            let primary = series(&|e| e.primary());
+            if primary.len() >= 2 {
+                let what = if target.theory_x.is_some() {
+                    format!("{}: RMS difference to linear theory", target.probe)
+                } else {
+                    format!(
+                        "{}: RMS distance to the data (mean over {} datasets)",
+                        target.probe,
+                        target.datasets.len()
+                    )
+                };
+                out.push(trend(&primary, &what, q));
+            }
+            let band = series(&|e| e.band);
+            if band.len() >= 2 {
+                out.push(trend(
+                    &band,
+                    &format!("{}: distance to the band of the data", target.probe),
+                    q,
+                ));
+            }
+            let conv = series(&|e| e.to_reference.filter(|&v| v > 0.0));
+            if conv.len() >= 2 {
+                out.push(trend(
+                    &conv,
+                    &format!("{}: difference to {}", target.probe, self.reference_name()),
+                    q,
+                ));
+            }
+            let orders = series(&|e| e.order);
+            if !orders.is_empty() {
+                let list: Vec<String> = orders
+                    .iter()
+                    .map(|&(k, p)| format!("{p:.2} (to {})", name(k)))
+                    .collect();
+                out.push(format!(
+                    "{}: observed order of convergence {}.",
+                    target.probe,
+                    list.join(", ")
+                ));
+            }
+            // Is what remains an offset (a bias refinement does not remove) or scatter?
+            if let Some(r) = self.reference {
+                let e = &self.errors[r][t];
+                let pairs: Vec<(f64, f64)> = e
+                    .offset
+                    .iter()
+                    .zip(&e.data)
+                    .filter_map(|(o, d)| Some(((*o)?, (*d)?)))
+                    .collect();
+                if !pairs.is_empty() {
+                    let offset = pairs.iter().map(|p| p.0).sum::<f64>() / pairs.len() as f64;
+                    let rms = pairs.iter().map(|p| p.1).sum::<f64>() / pairs.len() as f64;
+                    let side = if offset > 0.0 {
+                        target.larger
+                    } else {
+                        target.smaller
+                    };
+                    out.push(format!(
+                        "{}: {} is on average {} [{q}] {side} the data (mean signed difference \
+                         over the datasets) against an RMS distance of {}: {}.",
+                        target.probe,
+                        name(r),
+                        significant(offset.abs(), 2),
+                        significant(rms, 2),
+                        if offset.abs() >= 0.7 * rms {
+                            match self.plan.varied {
+                                None => {
+                                    "most of the error is a systematic offset, which \
+                                         refining does not remove"
+                                }
+                                Some(_) => "most of the error is a systematic offset",
+                            }
+                        } else {
+                            "the error is more scatter than offset"
+                        }
+                    ));
+                }
+            }
+        }
+        out
+    }
+
+    /// study.md: the table, the cost fit, the figures, how the numbers are defined and what
+    /// they show.
+    pub fn markdown(&self, command: &str) -> String {
+        let plan = self.plan;
+        let case = &plan.case;
+        let recs = &self.outcome.records;
+        let mut md = String::new();
+        let kind = match plan.varied {
+            Some(k) => format!("{k} study"),
+            None => "Resolution study".into(),
+        };
+        writeln!(md, "# {kind}: {}\n", case.name()).unwrap();
+        writeln!(md, "{}\n", case.spec.description).unwrap();
+        let threads: Vec<String> = {
+            let mut t: Vec<usize> = recs.iter().map(|r| r.summary.threads).collect();
+            t.sort();
+            t.dedup();
+            t.iter().map(|t| t.to_string()).collect()
+        };
+        writeln!(
+            md,
+            "Made by `{command}` with sphlab {}: {} of {} runs, each to t = {} s, on {} \
+             thread(s).{}\n",
+            env!("CARGO_PKG_VERSION"),
+            recs.len(),
+            plan.runs.len(),
+            plan.until,
+            if threads.is_empty() {
+                "—".into()
+            } else {
+                threads.join("/")
+            },
+            if self.outcome.interrupted {
+                " **Interrupted (Ctrl-C): the table holds the runs finished before.**"
+            } else {
+                ""
+            }
+        )
+        .unwrap();
+        md.push_str(&self.markdown_table());
+        writeln!(md, "\n**Cost:** {}\n", self.cost_sentence()).unwrap();
+        if recs.iter().any(|r| r.reused) {
+            writeln!(
+                md,
+                "Runs marked *reused* come from the cache; their wall-clock times are those \
+                 measured when they were computed.\n"
+            )
+            .unwrap();
+        }
+        writeln!(md, "![error against cost](cost_accuracy.png)\n").unwrap();
+        writeln!(md, "![probe curves of all runs](convergence.png)\n").unwrap();
+        writeln!(md, "## How the numbers are measured\n").unwrap();
+        writeln!(
+            md,
+            "- *particle-steps/s*: fluid particles × steps / wall-clock seconds (setup included)."
+        )
+        .unwrap();
+        for target in &self.targets {
+            let (a, b) = target.window;
+            match target.units {
+                Units::Nondimensional { length } => writeln!(
+                    md,
+                    "- `{}` is compared in the papers' nondimensional form, {} against {}, \
+                     L = {length} m. *RMS to* a dataset: root-mean-square of simulation − data \
+                     at the data's times, the simulation interpolated linearly to each; only \
+                     data within the run and inside the tank count.",
+                    target.probe,
+                    target.quantity,
+                    target.units.time_label()
+                )
+                .unwrap(),
+                Units::ElevationMm { .. } => writeln!(
+                    md,
+                    "- `{}` is compared as the elevation above the still water level, in mm, \
+                     with linear potential-flow theory (`src/theory/sloshing.rs`) at every \
+                     probe sample for t ≤ {b} s, while the waves are small.",
+                    target.probe
+                )
+                .unwrap(),
+                Units::Si => writeln!(
+                    md,
+                    "- `{}` has nothing to be compared with but the other runs.",
+                    target.probe
+                )
+                .unwrap(),
+            }
+            if target.datasets.len() >= 2 {
+                writeln!(
+                    md,
+                    "- *distance to the data band*: RMS over all the data's times of how far the \
+                     simulation lies outside the band the {} datasets span (0 inside it); \
+                     digitisations of one experiment disagree, so this is the fairest measure.",
+                    target.datasets.len()
+                )
+                .unwrap();
+            }
+            writeln!(
+                md,
+                "- *vs {}*: RMS of the difference of `{}` to {} at their shared sample times \
+                 for {} in [{}, {}].",
+                if plan.varied.is_some() {
+                    "first"
+                } else {
+                    "finest"
+                },
+                target.probe,
+                self.reference_name(),
+                target.units.time_label().split(' ').next().unwrap_or("t"),
+                significant(a, 3),
+                significant(b, 3)
+            )
+            .unwrap();
+        }
+        if plan.varied == Some(super::Knob::Kernel) {
+            writeln!(
+                md,
+                "- The Wendland C2 kernel needs h/dx ≥ 1.4 (with less, still water drifts), so \
+                 its runs use at least 1.4: see the h/dx column. A larger h also means more \
+                 neighbours per particle and a larger time step."
+            )
+            .unwrap();
+        }
+        if plan.varied.is_none() {
+            writeln!(
+                md,
+                "- *order*: observed order of convergence ln(e1/e2)/ln(dx1/dx2) from this row's \
+                 and the previous row's difference to the finest run. The finest run is not the \
+                 exact solution, so the order next to it reads high."
+            )
+            .unwrap();
+        }
+        writeln!(md, "\n## What it shows\n").unwrap();
+        for line in self.findings() {
+            writeln!(md, "- {line}").unwrap();
+        }
+        if let Some(note) = case.spec.study.as_ref().map(|s| s.note.trim())
+            && !note.is_empty()
+        {
+            writeln!(
+                md,
+                "\n{}",
+                note.split_whitespace().collect::<Vec<_>>().join(" ")
+            )
+            .unwrap();
+        }
+        md
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slugs_and_significant_digits() {
+        assert_eq!(
+            slug("Koshizuka & Oka (1996), digitisation b"),
+            "koshizuka_oka_1996_digitisation_b"
+        );
+        assert_eq!(
+            slug("Martin & Moyce (1952), a = 2.25 in"),
+            "martin_moyce_1952_a_2_25_in"
+        );
+        assert_eq!(significant(0.0123456, 3), "0.0123");
+        assert_eq!(significant(123.456, 3), "123");
+        assert_eq!(significant(1.5, 2), "1.5");
+        assert_eq!(significant(0.00365, 4), "0.003650");
+        assert_eq!(significant(2.5e-7, 2), "2.5e-7");
+    }
+
+    #[test]
+    fn units_follow_the_papers() {
+        let u = Units::Nondimensional { length: 0.146 };
+        let (t, z) = u.apply(0.1, 0.292);
+        assert!((t - 0.1 * (2.0 * 9.81 / 0.146f64).sqrt()).abs() < 1e-12);
+        assert!((z - 2.0).abs() < 1e-12);
+        assert_eq!(Units::ElevationMm { depth: 0.12 }.apply(0.5, 0.125).0, 0.5);
+        assert!((Units::ElevationMm { depth: 0.12 }.apply(0.5, 0.125).1 - 5.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn targets_of_the_shipped_cases() {
+        let load = |n: &str| Case::load(std::path::Path::new(&format!("cases/{n}.toml"))).unwrap();
+        let dam = targets(&load("dam_break"), 0.4);
+        assert_eq!(dam.len(), 1);
+        assert_eq!(dam[0].probe, "front");
+        assert_eq!(dam[0].datasets.len(), 4);
+        // Data past the end wall (z/L > 4) are not compared.
+        assert!(
+            dam[0]
+                .datasets
+                .iter()
+                .all(|d| d.1.iter().all(|p| p.1 <= 4.0 + 1e-9))
+        );
+        let slosh = targets(&load("sloshing"), 2.0);
+        let probes: Vec<&str> = slosh.iter().map(|t| t.probe.as_str()).collect();
+        assert_eq!(probes, ["y1", "y2"]);
+        assert!(
+            slosh
+                .iter()
+                .all(|t| t.theory_x.is_some() && t.window.1 <= 1.0)
+        );
+        // The obstacle case has no data and no linear theory: runs are only compared with
+        // each other.
+        let obstacle = targets(&load("dam_break_obstacle"), 0.4);
+        assert!(!obstacle.is_empty());
+        assert!(
+            obstacle
+                .iter()
+                .all(|t| t.theory_x.is_none() && t.datasets.is_empty())
+        );
+    }
+}
