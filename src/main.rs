@@ -735,25 +735,8 @@ fn study(
         .map(study::parse_dx_list)
         .transpose()
         .map_err(bad)?;
-    let plan = match vary {
-        Some(v) => {
-            let vary: Vary = v.parse().map_err(bad)?;
-            let dx = match dx_list.as_deref() {
-                None => None,
-                Some([dx]) => Some(*dx),
-                Some(_) => {
-                    return Err(bad(
-                        "--vary runs at one dx: give --dx-list one value, or none for the \
-                         case's resolution.dx"
-                            .into(),
-                    ));
-                }
-            };
-            Plan::vary(&case, &vary, dx, until)
-        }
-        None => Plan::resolutions(&case, dx_list.as_deref(), until),
-    }
-    .map_err(bad)?;
+    let vary: Option<Vary> = vary.map(|v| v.parse()).transpose().map_err(bad)?;
+    let plan = Plan::new(&case, dx_list.as_deref(), vary.as_ref(), until).map_err(bad)?;
     let pool = thread_pool(threads)?;
     let out = out.unwrap_or_else(|| Path::new("out").join(format!("study_{}", case.name())));
     let code_version = cache::code_version().unwrap_or_else(|(version, why)| {

@@ -249,6 +249,31 @@ fn at_dx(case: &Case, dx: f64, option: &str) -> Result<Case, String> {
 }
 
 impl Plan {
+    /// The plan the command line asks for: `vary`'s values at one dx (the single value of
+    /// `dx_list`, else the case's), or else a resolution study.
+    pub fn new(
+        case: &Case,
+        dx_list: Option<&[f64]>,
+        vary: Option<&Vary>,
+        until: Option<f64>,
+    ) -> Result<Self, String> {
+        let Some(vary) = vary else {
+            return Self::resolutions(case, dx_list, until);
+        };
+        let dx = match dx_list {
+            None => None,
+            Some(&[dx]) => Some(dx),
+            Some(_) => {
+                return Err(
+                    "--vary runs at one dx: give --dx-list one value, or none for the \
+                            case's resolution.dx"
+                        .into(),
+                );
+            }
+        };
+        Self::vary(case, vary, dx, until)
+    }
+
     /// A resolution study: the spacings of `dx_list`, else of the case's `[study]` table, run
     /// coarse to fine to `until`, else the table's `end`, else the case's `time.end`.
     pub fn resolutions(

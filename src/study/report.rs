@@ -260,9 +260,7 @@ impl Errors {
 pub struct CostFit {
     /// wall time ∝ N^p, N = fluid particles.
     pub p: f64,
-    /// wall time ∝ (fluid + wall particles)^p_all.
-    pub p_all: f64,
-    /// steps ∝ N^q.
+    /// steps ∝ N^q; the time per step then goes like N^(p − q).
     pub q_steps: f64,
     pub runs: usize,
 }
@@ -340,17 +338,10 @@ pub fn analyse<'a>(plan: &'a Plan, outcome: &'a Outcome) -> Analysis<'a> {
             };
             let fluid = |s: &crate::run::RunSummary| s.fluid_particles as f64;
             let p = fit_power_law(&pts(&|s| (fluid(s), s.wall_seconds)));
-            let p_all = fit_power_law(&pts(&|s| {
-                (
-                    (s.fluid_particles + s.wall_particles) as f64,
-                    s.wall_seconds,
-                )
-            }));
             let q = fit_power_law(&pts(&|s| (fluid(s), s.steps as f64)));
-            match (p, p_all, q) {
-                (Some(p), Some(p_all), Some(q)) => Some(CostFit {
+            match (p, q) {
+                (Some(p), Some(q)) => Some(CostFit {
                     p: p.0,
-                    p_all: p_all.0,
                     q_steps: q.0,
                     runs: records.len(),
                 }),
@@ -647,10 +638,13 @@ impl Analysis<'_> {
         match self.cost {
             Some(c) => format!(
                 "wall time ∝ N^{:.2} (least squares on log–log axes over {} runs, N = fluid \
-                 particles; expected ≈ 1.5 in 2D: the work per step ∝ N and the number of steps \
-                 ∝ 1/dx ∝ N^0.5, here measured as N^{:.2}). Counting the wall particles too \
-                 (they grow only like N^0.5), wall time ∝ (fluid + wall particles)^{:.2}.",
-                c.p, c.runs, c.q_steps, c.p_all
+                 particles). Expected ≈ 1.5 in 2D: the number of steps ∝ 1/dx ∝ N^0.5 \
+                 (measured: N^{:.2}) and the work per step ∝ N (measured: time per step \
+                 ∝ N^{:.2}).",
+                c.p,
+                c.runs,
+                c.q_steps,
+                c.p - c.q_steps,
             ),
             None => match self.plan.varied {
                 Some(_) => "no cost fit: every run has the same dx.".into(),
@@ -674,6 +668,7 @@ impl Analysis<'_> {
                 .map(|&(k, v)| format!("{} at {}", significant(v, 3), name(k)))
                 .collect();
             let falls = values.windows(2).all(|w| w[1].1 < w[0].1);
+            let grows = values.windows(2).all(|w| w[1].1 > w[0].1);
             let verdict = if self.plan.varied.is_some() {
                 let best = values
                     .iter()
@@ -682,6 +677,8 @@ impl Analysis<'_> {
                 format!("smallest with {}", name(best.0))
             } else if falls {
                 "it falls at every refinement".to_string()
+            } else if grows {
+                "it grows at every refinement".to_string()
             } else {
                 let best = values
                     .iter()
