@@ -44,6 +44,10 @@ pub struct RunSummary {
     pub wall_particles: usize,
     pub steps: u64,
     pub wall_seconds: f64,
+    /// CPU time the process spent during the run, all threads together (Linux; None
+    /// elsewhere). On a shared machine a run that waits for a core adds wall time, not CPU time.
+    #[serde(default)]
+    pub cpu_seconds: Option<f64>,
     pub sim_seconds: f64,
     pub dt_min: f64,
     pub dt_max: f64,
@@ -104,6 +108,7 @@ pub fn run_observed(
     mut observe: impl FnMut(&Simulation),
 ) -> RunOutput {
     let started = Instant::now();
+    let cpu_started = process_cpu_seconds();
     let mut sim = case.build();
     let probes = ProbeSet::from_case(case);
     let domain = case.domain();
@@ -178,6 +183,7 @@ pub fn run_observed(
         k += 1;
     };
     let wall_seconds = started.elapsed().as_secs_f64();
+    let cpu_seconds = cpu_started.zip(process_cpu_seconds()).map(|(a, b)| b - a);
     let particles_outside = sim
         .fluid
         .pos
@@ -195,6 +201,7 @@ pub fn run_observed(
         wall_particles: sim.walls.len(),
         steps: sim.steps,
         wall_seconds,
+        cpu_seconds,
         sim_seconds: sim.t,
         dt_min: sim.stats.dt_min,
         dt_max: sim.stats.dt_max,
@@ -226,7 +233,39 @@ pub fn run_observed(
     }
 }
 
+/// User + system CPU time of this process so far, from /proc/self/stat (Linux), in seconds.
+fn process_cpu_seconds() -> Option<f64> {
+    parse_cpu_seconds(&std::fs::read_to_string("/proc/self/stat").ok()?)
+}
+
+/// utime and stime are fields 14 and 15 of /proc/PID/stat, in clock ticks of 1/100 s (USER_HZ,
+/// 100 on Linux's mainstream architectures). The command name (field 2) is in parentheses and
+/// may itself hold spaces and parentheses, so fields are counted after the last ')'.
+fn parse_cpu_seconds(stat: &str) -> Option<f64> {
+    let rest = &stat[stat.rfind(')')? + 1..];
+    let mut fields = rest.split_whitespace().skip(11);
+    let utime: u64 = fields.next()?.parse().ok()?;
+    let stime: u64 = fields.next()?.parse().ok()?;
+    Some((utime + stime) as f64 / 100.0)
+}
+
 /// Rounds a sampling time to the nanosecond so that probes.csv reads 0.7, not 0.7000000000000001.
 fn round_time(t: f64) -> f64 {
     (t * 1e9).round() / 1e9
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cpu_time_is_read_after_the_command_name() {
+        let stat =
+            "4511 (my (odd) prog) R 4507 4507 9579 0 -1 4194304 125 0 0 0 1234 56 0 0 20 0 1";
+        assert_eq!(parse_cpu_seconds(stat), Some(12.9));
+        assert_eq!(parse_cpu_seconds("garbage"), None);
+        if cfg!(target_os = "linux") {
+            assert!(process_cpu_seconds().is_some());
+        }
+    }
 }

@@ -265,6 +265,7 @@ fn the_command_writes_table_and_figures_and_reuses_on_a_second_call() {
         "fluid_particles",
         "steps",
         "wall_seconds",
+        "cpu_seconds",
         "particle_steps_per_second",
         "rms_front_koshizuka_oka_1996",
         "band_distance_front",

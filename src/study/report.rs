@@ -262,6 +262,8 @@ pub struct CostFit {
     pub p: f64,
     /// steps ∝ N^q; the time per step then goes like N^(p − q).
     pub q_steps: f64,
+    /// CPU time ∝ N^p_cpu, where every run measured its CPU time.
+    pub p_cpu: Option<f64>,
     pub runs: usize,
 }
 
@@ -339,10 +341,16 @@ pub fn analyse<'a>(plan: &'a Plan, outcome: &'a Outcome) -> Analysis<'a> {
             let fluid = |s: &crate::run::RunSummary| s.fluid_particles as f64;
             let p = fit_power_law(&pts(&|s| (fluid(s), s.wall_seconds)));
             let q = fit_power_law(&pts(&|s| (fluid(s), s.steps as f64)));
+            let cpu: Option<Vec<(f64, f64)>> = records
+                .iter()
+                .map(|r| Some((fluid(&r.summary), r.summary.cpu_seconds?)))
+                .collect();
+            let p_cpu = cpu.and_then(|c| fit_power_law(&c)).map(|f| f.0);
             match (p, q) {
                 (Some(p), Some(q)) => Some(CostFit {
                     p: p.0,
                     q_steps: q.0,
+                    p_cpu,
                     runs: records.len(),
                 }),
                 _ => None,
@@ -493,6 +501,13 @@ impl Analysis<'_> {
                 .collect(),
         );
         col(
+            "cpu_seconds",
+            "CPU [s]",
+            recs.iter()
+                .map(|r| Cell::Num(r.summary.cpu_seconds, 3))
+                .collect(),
+        );
+        col(
             "particle_steps_per_second",
             "particle-steps/s",
             recs.iter()
@@ -640,11 +655,15 @@ impl Analysis<'_> {
                 "wall time ∝ N^{:.2} (least squares on log–log axes over {} runs, N = fluid \
                  particles). Expected ≈ 1.5 in 2D: the number of steps ∝ 1/dx ∝ N^0.5 \
                  (measured: N^{:.2}) and the work per step ∝ N (measured: time per step \
-                 ∝ N^{:.2}).",
+                 ∝ N^{:.2}).{}",
                 c.p,
                 c.runs,
                 c.q_steps,
                 c.p - c.q_steps,
+                c.p_cpu.map_or(String::new(), |p| format!(
+                    " CPU time (all threads) ∝ N^{p:.2}: on a shared machine a run that waits \
+                     for a core adds wall time but not CPU time."
+                )),
             ),
             None => match self.plan.varied {
                 Some(_) => "no cost fit: every run has the same dx.".into(),
