@@ -133,7 +133,7 @@ enum Command {
                       data).\n\n\
                       The resolutions and end time default to the case's [study] table. Runs \
                       already done (same case file, dx, end time, --vary value and sphlab \
-                      build) are reused from OUT/cache. Ctrl-C stops after writing the table \
+                      build) are reused from --cache. Ctrl-C stops after writing the table \
                       of the runs finished so far.\n\n\
                       --vary KNOB=a,b runs the values of one knob at one dx (the case's \
                       resolution.dx, or a single --dx-list value): kernel=cubic_spline,\
@@ -155,6 +155,10 @@ enum Command {
         /// Output folder [default: out/study_<case name>].
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Folder of finished runs to reuse; shared by all studies, so a --vary study reuses
+        /// the resolution study's run at the same dx.
+        #[arg(long, value_name = "DIR", default_value = "out/.study-cache")]
+        cache: PathBuf,
         /// Run one knob at several values instead of several resolutions: KNOB=a,b with KNOB
         /// one of kernel, h_over_dx, density_diffusion, cfl.
         #[arg(long, value_name = "KNOB=A,B")]
@@ -225,9 +229,10 @@ fn main() -> ExitCode {
             dx_list,
             until,
             out,
+            cache,
             vary,
             threads,
-        } => match study(&case, dx_list, until, out, vary, threads) {
+        } => match study(&case, dx_list, until, out, cache, vary, threads) {
             Ok(code) => code,
             Err((code, e)) => fail(code, &e),
         },
@@ -724,6 +729,7 @@ fn study(
     dx_list: Option<String>,
     until: Option<f64>,
     out: Option<PathBuf>,
+    cache_dir: PathBuf,
     vary: Option<String>,
     threads: Option<usize>,
 ) -> Result<ExitCode, (u8, String)> {
@@ -758,7 +764,7 @@ fn study(
         case.effect_names().join(", ")
     );
     let opts = study::Options {
-        cache: Some(out.join("cache")),
+        cache: Some(cache_dir),
         code_version,
         stop: &stopped,
         bar: study::progress_bar(),

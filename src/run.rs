@@ -108,7 +108,7 @@ pub fn run_observed(
     mut observe: impl FnMut(&Simulation),
 ) -> RunOutput {
     let started = Instant::now();
-    let cpu_started = process_cpu_seconds();
+    let cpu_started = process_cpu_ticks();
     let mut sim = case.build();
     let probes = ProbeSet::from_case(case);
     let domain = case.domain();
@@ -183,7 +183,10 @@ pub fn run_observed(
         k += 1;
     };
     let wall_seconds = started.elapsed().as_secs_f64();
-    let cpu_seconds = cpu_started.zip(process_cpu_seconds()).map(|(a, b)| b - a);
+    // Whole ticks, subtracted before dividing, so that 23.16 s does not print as 23.159999...
+    let cpu_seconds = cpu_started
+        .zip(process_cpu_ticks())
+        .map(|(a, b)| b.saturating_sub(a) as f64 / 100.0);
     let particles_outside = sim
         .fluid
         .pos
@@ -233,20 +236,20 @@ pub fn run_observed(
     }
 }
 
-/// User + system CPU time of this process so far, from /proc/self/stat (Linux), in seconds.
-fn process_cpu_seconds() -> Option<f64> {
-    parse_cpu_seconds(&std::fs::read_to_string("/proc/self/stat").ok()?)
+/// User + system CPU time of this process so far, from /proc/self/stat (Linux), in ticks.
+fn process_cpu_ticks() -> Option<u64> {
+    parse_cpu_ticks(&std::fs::read_to_string("/proc/self/stat").ok()?)
 }
 
 /// utime and stime are fields 14 and 15 of /proc/PID/stat, in clock ticks of 1/100 s (USER_HZ,
 /// 100 on Linux's mainstream architectures). The command name (field 2) is in parentheses and
 /// may itself hold spaces and parentheses, so fields are counted after the last ')'.
-fn parse_cpu_seconds(stat: &str) -> Option<f64> {
+fn parse_cpu_ticks(stat: &str) -> Option<u64> {
     let rest = &stat[stat.rfind(')')? + 1..];
     let mut fields = rest.split_whitespace().skip(11);
     let utime: u64 = fields.next()?.parse().ok()?;
     let stime: u64 = fields.next()?.parse().ok()?;
-    Some((utime + stime) as f64 / 100.0)
+    Some(utime + stime)
 }
 
 /// Rounds a sampling time to the nanosecond so that probes.csv reads 0.7, not 0.7000000000000001.
@@ -262,10 +265,10 @@ mod tests {
     fn cpu_time_is_read_after_the_command_name() {
         let stat =
             "4511 (my (odd) prog) R 4507 4507 9579 0 -1 4194304 125 0 0 0 1234 56 0 0 20 0 1";
-        assert_eq!(parse_cpu_seconds(stat), Some(12.9));
-        assert_eq!(parse_cpu_seconds("garbage"), None);
+        assert_eq!(parse_cpu_ticks(stat), Some(1290));
+        assert_eq!(parse_cpu_ticks("garbage"), None);
         if cfg!(target_os = "linux") {
-            assert!(process_cpu_seconds().is_some());
+            assert!(process_cpu_ticks().is_some());
         }
     }
 }

@@ -232,6 +232,7 @@ fn the_command_writes_table_and_figures_and_reuses_on_a_second_call() {
     let dir = scratch("cli");
     let case = case_file(&dir, |t| t);
     let out = dir.join("out");
+    let cache = dir.join("cache");
     let dx = format!("{},{}", DX[0], DX[1]);
     let args = [
         "study",
@@ -242,6 +243,8 @@ fn the_command_writes_table_and_figures_and_reuses_on_a_second_call() {
         "0.05",
         "--out",
         out.to_str().unwrap(),
+        "--cache",
+        cache.to_str().unwrap(),
     ];
     let (code, stdout, stderr) = sphlab(&args);
     assert_eq!(code, 0, "{stderr}");
