@@ -95,8 +95,16 @@ pub fn cost_accuracy(a: &Analysis) -> Chart {
         .collect();
     let mut quantities: Vec<&str> = a.targets.iter().map(|t| t.unit.as_str()).collect();
     quantities.dedup();
+    let title = match a.plan.varied {
+        Some(k) => format!(
+            "What accuracy costs, {}: {k} at dx = {} m",
+            a.plan.case.name(),
+            a.plan.runs.first().map_or(0.0, |r| r.case.dx())
+        ),
+        None => format!("What accuracy costs, {}", a.plan.case.name()),
+    };
     Chart {
-        title: format!("What accuracy costs, {}", a.plan.case.name()),
+        title,
         x_label: "wall-clock time [s]".into(),
         y_label: format!("error [{}]", quantities.join(", ")),
         series,
@@ -160,7 +168,12 @@ pub fn convergence_charts(a: &Analysis) -> Vec<Chart> {
                 });
             }
             let title = match a.plan.varied {
-                Some(k) => format!("{} for each {k}, {}", target.probe, a.plan.case.name()),
+                Some(k) => format!(
+                    "{} for each {k}, {} (dx = {} m)",
+                    target.probe,
+                    a.plan.case.name(),
+                    a.plan.runs.first().map_or(0.0, |r| r.case.dx())
+                ),
                 None => format!(
                     "{} at {} resolutions, {}",
                     target.probe,

@@ -330,7 +330,7 @@ impl Plan {
             let (case, label, edit) = vary.knob.apply(&base, value)?;
             runs.push(PlannedRun {
                 label,
-                short: value.clone(),
+                short: format!("{} = {value}", vary.knob),
                 case,
                 edit,
             });

@@ -452,7 +452,7 @@ impl Analysis<'_> {
             "h_over_dx",
             "h/dx",
             recs.iter()
-                .map(|r| Cell::Num(Some(runs(r).case.spec.resolution.h_over_dx), 3))
+                .map(|r| Cell::Exact(runs(r).case.spec.resolution.h_over_dx))
                 .collect(),
         );
         col(
@@ -471,7 +471,7 @@ impl Analysis<'_> {
             "cfl",
             "CFL",
             recs.iter()
-                .map(|r| Cell::Num(Some(runs(r).case.spec.time.cfl), 3))
+                .map(|r| Cell::Exact(runs(r).case.spec.time.cfl))
                 .collect(),
         );
         col(
