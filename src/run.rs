@@ -7,7 +7,7 @@ use crate::health::Health;
 use crate::output::write_atomic;
 use crate::probes::ProbeSet;
 use crate::sph::Simulation;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::ops::ControlFlow;
 use std::path::Path;
 use std::time::Instant;
@@ -35,7 +35,7 @@ impl ProbeSeries {
 }
 
 /// What run.json records.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct RunSummary {
     pub case: String,
     pub case_file: String,
@@ -47,6 +47,11 @@ pub struct RunSummary {
     pub wall_particles: usize,
     pub steps: u64,
     pub wall_seconds: f64,
+    /// CPU time the process spent during the run, all threads together (Linux; None
+    /// elsewhere; the last leg only for a resumed run). On a shared machine a run that waits
+    /// for a core adds wall time, not CPU time.
+    #[serde(default)]
+    pub cpu_seconds: Option<f64>,
     pub sim_seconds: f64,
     /// The first time step, which the health check's min_dt_fraction refers to.
     pub dt_start: f64,
@@ -74,7 +79,7 @@ pub struct RunSummary {
 
 /// The particle that reached `max_density_error`: signed ρ/ρ0 − 1 (tension < 0), its id, where
 /// and when.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct WorstDensity {
     pub deviation: f64,
     pub particle: u32,
@@ -263,6 +268,7 @@ impl<'c> Runner<'c> {
         mut observe: impl FnMut(&Simulation),
     ) -> RunOutput {
         let started = Instant::now();
+        let cpu_started = process_cpu_ticks();
         let interval = self.case.spec.time.output_interval;
         let t_now = self.sim.t;
         let mut pending: Vec<f64> = options
@@ -369,10 +375,20 @@ impl<'c> Runner<'c> {
                 failure = Some(failure.map_or(e.clone(), |f| format!("{f}; {e}")));
             }
         }
-        self.finish(wall_seconds, interrupted, failure)
+        // Whole ticks, subtracted before dividing, so that 23.16 s does not print as 23.159999...
+        let cpu_seconds = cpu_started
+            .zip(process_cpu_ticks())
+            .map(|(a, b)| b.saturating_sub(a) as f64 / 100.0);
+        self.finish(wall_seconds, cpu_seconds, interrupted, failure)
     }
 
-    fn finish(self, wall_seconds: f64, interrupted: bool, failure: Option<String>) -> RunOutput {
+    fn finish(
+        self,
+        wall_seconds: f64,
+        cpu_seconds: Option<f64>,
+        interrupted: bool,
+        failure: Option<String>,
+    ) -> RunOutput {
         let (case, sim) = (self.case, self.sim);
         let domain = case.domain();
         let particles_outside = sim
@@ -393,6 +409,7 @@ impl<'c> Runner<'c> {
             wall_particles: sim.walls.len(),
             steps: sim.steps,
             wall_seconds,
+            cpu_seconds,
             sim_seconds: sim.t,
             dt_start: self.health.save().dt_start,
             dt_min: sim.stats.dt_min,
@@ -424,7 +441,39 @@ impl<'c> Runner<'c> {
     }
 }
 
+/// User + system CPU time of this process so far, from /proc/self/stat (Linux), in ticks.
+fn process_cpu_ticks() -> Option<u64> {
+    parse_cpu_ticks(&std::fs::read_to_string("/proc/self/stat").ok()?)
+}
+
+/// utime and stime are fields 14 and 15 of /proc/PID/stat, in clock ticks of 1/100 s (USER_HZ,
+/// 100 on Linux's mainstream architectures). The command name (field 2) is in parentheses and
+/// may itself hold spaces and parentheses, so fields are counted after the last ')'.
+fn parse_cpu_ticks(stat: &str) -> Option<u64> {
+    let rest = &stat[stat.rfind(')')? + 1..];
+    let mut fields = rest.split_whitespace().skip(11);
+    let utime: u64 = fields.next()?.parse().ok()?;
+    let stime: u64 = fields.next()?.parse().ok()?;
+    Some(utime + stime)
+}
+
 /// Rounds a sampling time to the nanosecond so that probes.csv reads 0.7, not 0.7000000000000001.
 fn round_time(t: f64) -> f64 {
     (t * 1e9).round() / 1e9
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cpu_time_is_read_after_the_command_name() {
+        let stat =
+            "4511 (my (odd) prog) R 4507 4507 9579 0 -1 4194304 125 0 0 0 1234 56 0 0 20 0 1";
+        assert_eq!(parse_cpu_ticks(stat), Some(1290));
+        assert_eq!(parse_cpu_ticks("garbage"), None);
+        if cfg!(target_os = "linux") {
+            assert!(process_cpu_ticks().is_some());
+        }
+    }
 }
