@@ -264,6 +264,9 @@ pub struct Config {
     /// near 1 does not prove that every thread worked). None when the measured steps took under
     /// half a second (too short for 10 ms CPU ticks).
     pub cpu_share: Option<f64>,
+    /// CPU time of the process per measured step (same condition). On 1 thread this is the
+    /// step's work undisturbed by waiting for the core, whatever else runs on the machine.
+    pub cpu_seconds_per_step: Option<f64>,
     /// The machine's 1-minute load average before and after the measured steps.
     pub load_average: Option<[f64; 2]>,
 }
@@ -276,6 +279,8 @@ pub struct Exponent {
     pub exponent: f64,
     /// From the fastest step of each size: the least disturbed by other work.
     pub exponent_fastest_steps: f64,
+    /// From the CPU time per step (1 thread only: with more, idle threads' spinning counts too).
+    pub exponent_cpu_time: Option<f64>,
     pub sizes: usize,
 }
 
@@ -342,10 +347,18 @@ pub fn run(
                     .collect()
             };
             let median = points(|s| s.median);
+            let cpu: Option<Vec<(f64, f64)>> = configs
+                .iter()
+                .filter(|c| c.threads == threads)
+                .map(|c| Some((c.fluid_particles as f64, c.cpu_seconds_per_step?)))
+                .collect();
             Some(Exponent {
                 threads,
                 exponent: fit_exponent(&median)?,
                 exponent_fastest_steps: fit_exponent(&points(|s| s.min))?,
+                exponent_cpu_time: cpu
+                    .filter(|_| threads == 1)
+                    .and_then(|pts| fit_exponent(&pts)),
                 sizes: median.len(),
             })
         })
@@ -419,10 +432,11 @@ fn measure(
     }
     let wall = started.elapsed().as_secs_f64();
     // CPU time comes in 10 ms ticks: only say something over half a second or more.
-    let cpu_share = cpu_before
+    let cpu = cpu_before
         .zip(process_cpu_seconds())
         .filter(|_| wall >= 0.5)
-        .map(|(a, b)| (b - a) / (wall * threads as f64));
+        .map(|(a, b)| b - a);
+    let cpu_share = cpu.map(|c| c / (wall * threads as f64));
     let load = load_before.zip(load_average()).map(|(a, b)| [a, b]);
     let t_end = sim.t;
     health
@@ -484,6 +498,7 @@ fn measure(
         density_pairs_per_second: local / mean.density_rate,
         memory,
         cpu_share,
+        cpu_seconds_per_step: cpu.map(|c| c / steps as f64),
         load_average: load,
     })
 }
@@ -704,10 +719,13 @@ pub fn table(r: &Report) -> String {
     )
     .unwrap();
     for e in &r.exponents {
+        let cpu = e.exponent_cpu_time.map_or(String::new(), |x| {
+            format!(", N^{x:.3} from CPU time per step")
+        });
         writeln!(
             s,
             "time per step ∝ N^{:.3} on {} thread(s) (least squares in log-log over {} sizes; \
-             N^{:.3} from the fastest steps)",
+             N^{:.3} from the fastest steps{cpu})",
             e.exponent, e.threads, e.sizes, e.exponent_fastest_steps
         )
         .unwrap();
