@@ -9,6 +9,7 @@
 # env:   N=80 (dx = 0.146/N)  TEND=0.4  THREADS=2  METHODS="0 4" (0 = WCSPH, 4 = DFSPH, "" = none)
 #        SPLASH_VENV=.peers/venv_splash (created on first use; .peers/ is ignored by git)
 #        SKIP_SPHLAB=1 to time only the peer
+#        OMP_WAIT_POLICY=PASSIVE on a busy machine (passed through to SPlisHSPlasH; see below)
 #
 # Installs pysplishsplash 2.19.0 + numpy into SPLASH_VENV if it is not there (no compilation),
 # as ../shared/peers/setup_splishsplash.sh does; runs the peer with bench/splishsplash/run_splash.py
@@ -57,7 +58,9 @@ fi
 LOAD=$(cut -d' ' -f1 /proc/loadavg 2>/dev/null || echo "?")
 echo "load average before: $LOAD (on $(nproc) cores)" >&2
 if python3 -c "import sys; sys.exit(0 if float('$LOAD') > 0.5 else 1)" 2>/dev/null; then
-    echo "warning: the machine is busy (load $LOAD): timings, SPlisHSPlasH's above all, will be slow" >&2
+    echo "warning: the machine is busy (load $LOAD): timings will be slow; OpenMP's spinning" \
+         "barriers slow SPlisHSPlasH most (OMP_WAIT_POLICY=PASSIVE limits that: measured 0.94" \
+         "instead of 0.14 M particle-steps/s at N = 40 at load 4.8)" >&2
 fi
 
 DX=$(python3 -c "print(round(0.146 / $N, 9))")
@@ -75,7 +78,8 @@ fi
 
 for M in $METHODS; do
     name=$([ "$M" = 0 ] && echo wcsph || echo dfsph)
-    echo "SPlisHSPlasH method $M ($name), N = $N, OMP_NUM_THREADS=$THREADS" >&2
+    echo "SPlisHSPlasH method $M ($name), N = $N, OMP_NUM_THREADS=$THREADS" \
+         "OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-(default)}" >&2
     t0=$(now)
     LD_PRELOAD="$(preload)" OMP_NUM_THREADS=$THREADS "$V/bin/python" bench/splishsplash/run_splash.py \
         --method "$M" --N "$N" --tend "$TEND" --out "$OUT/splash_$name" > "$OUT/splash_$name.log" 2>&1 \
@@ -87,7 +91,8 @@ done
 python3 - "$OUT" "$LOAD" "$(cut -d' ' -f1 /proc/loadavg 2>/dev/null || echo '?')" <<'PY' | tee "$OUT/summary.txt"
 import json, os, sys
 out = sys.argv[1]
-print("load average before %s, after %s" % (sys.argv[2], sys.argv[3]))
+print("load average before %s, after %s; OMP_WAIT_POLICY=%s"
+      % (sys.argv[2], sys.argv[3], os.environ.get("OMP_WAIT_POLICY", "(default)")))
 rows = []
 def read(p):
     return float(open(p).read())
@@ -112,6 +117,8 @@ base = [r for r in rows if r[0].startswith("sphlab")]
 if base:
     b = base[0]
     for r in rows[1:]:
-        print("%s / sphlab: process %.2f, stepping %.2f, SPlisHSPlasH stepping / sphlab process %.2f"
-              % (r[0], r[4] / b[4], r[5] / b[5], r[5] / b[4]))
+        # > 1: sphlab is faster. The last ratio is issue 7's: the peer's stepping loop against
+        # sphlab's whole command.
+        print("%s time / sphlab time: process %.2f, stepping %.2f, %s stepping / sphlab process %.2f"
+              % (r[0], r[4] / b[4], r[5] / b[5], r[0].split(" (")[0], r[5] / b[4]))
 PY
