@@ -38,9 +38,14 @@ fn run_json_physics(dir: &Path) -> String {
         .unwrap()
         .lines()
         .filter(|l| {
-            !["wall_seconds", "particle_steps_per_second", "threads"]
-                .iter()
-                .any(|k| l.contains(k))
+            ![
+                "wall_seconds",
+                "cpu_seconds",
+                "particle_steps_per_second",
+                "threads",
+            ]
+            .iter()
+            .any(|k| l.contains(k))
         })
         .collect::<Vec<_>>()
         .join("\n")
