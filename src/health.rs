@@ -70,6 +70,11 @@ impl Health {
 
     /// The first problem found, as a message that says what, where and what to try.
     pub fn check(&self, sim: &Simulation) -> Result<(), String> {
+        self.check_with_energy_growth(sim, self.energy_growth(sim))
+    }
+
+    /// [`Health::check`] with the energy growth already measured (by a caller that records it).
+    pub fn check_with_energy_growth(&self, sim: &Simulation, growth: f64) -> Result<(), String> {
         let f = &sim.fluid;
         for i in 0..f.len() {
             let (x, v, rho) = (f.pos[i], f.vel[i], f.rho[i]);
@@ -108,7 +113,6 @@ impl Health {
                 self.limits.density_band
             ));
         }
-        let growth = self.energy_growth(sim);
         if growth > self.limits.energy_growth {
             return Err(format!(
                 "kinetic + potential energy grew by {:.2}% more than the tank's motion put in \

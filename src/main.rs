@@ -366,15 +366,8 @@ impl Extras {
         color: &str,
         width: &str,
     ) -> Result<Self, String> {
-        for (flag, v) in [("--frames-every", frames_every), ("--vtk-every", vtk_every)] {
-            if let Some(v) = v
-                && !(v.is_finite() && v > 0.0)
-            {
-                return Err(format!(
-                    "{flag} must be a positive number of seconds, got {v}"
-                ));
-            }
-        }
+        positive_seconds("--frames-every", frames_every)?;
+        positive_seconds("--vtk-every", vtk_every)?;
         if let Some(v) = frames_every
             && v < 0.001
         {
@@ -639,11 +632,8 @@ fn run(
         Err(e) => return fail(BAD_INPUT, &e),
     };
     let until = until.unwrap_or(case.spec.time.end);
-    if !(until.is_finite() && until > 0.0) {
-        return fail(
-            BAD_INPUT,
-            &format!("--until must be a positive number of seconds, got {until}"),
-        );
+    if let Err(e) = positive_seconds("--until", Some(until)) {
+        return fail(BAD_INPUT, &e);
     }
     let frame_times = match Extras::times(extras.frames_every, until, "--frames-every") {
         Ok(t) => t,
@@ -658,10 +648,11 @@ fn run(
         Err((code, e)) => return fail(code, &e),
     };
     let out = out.unwrap_or_else(|| Path::new("out").join(case.name()));
+    // The output folder itself is always made: the run's checkpoint goes there as it runs.
     for (dir, wanted) in [
+        ("", true),
         ("frames", !frame_times.is_empty()),
         ("vtk", !vtk_times.is_empty()),
-        ("", true),
     ] {
         if wanted && let Err(e) = std::fs::create_dir_all(out.join(dir)) {
             return fail(
@@ -970,11 +961,8 @@ fn resume(
             Err(e) => return fail(BAD_INPUT, &e.to_string()),
         };
     let until = until.unwrap_or(case.spec.time.end);
-    if !(until.is_finite() && until > 0.0) {
-        return fail(
-            BAD_INPUT,
-            &format!("--until must be a positive number of seconds, got {until}"),
-        );
+    if let Err(e) = positive_seconds("--until", Some(until)) {
+        return fail(BAD_INPUT, &e);
     }
     let pool = match thread_pool(threads) {
         Ok(p) => p,

@@ -240,12 +240,20 @@ impl<'c> Runner<'c> {
         let growth = self.health.energy_growth(&self.sim);
         self.max_energy_growth = self.max_energy_growth.max(growth);
         self.health
-            .check(&self.sim)
+            .check_with_energy_growth(&self.sim, growth)
             .map_err(|m| format!("at t = {:.6} s: {m}", self.sim.t))?;
         Ok(flow)
     }
 
     fn checkpoint(&self, wall_seconds: f64) -> Checkpoint {
+        Checkpoint {
+            series: self.series.clone(),
+            ..self.checkpoint_state(wall_seconds)
+        }
+    }
+
+    /// [`Runner::checkpoint`] without the probe series.
+    fn checkpoint_state(&self, wall_seconds: f64) -> Checkpoint {
         Checkpoint {
             case_path: self.case.path.display().to_string(),
             case_source: self.case.source.clone(),
@@ -253,7 +261,7 @@ impl<'c> Runner<'c> {
             solver: self.sim.save(),
             health: self.health.save(),
             next_sample: self.next_sample,
-            series: self.series.clone(),
+            series: ProbeSeries::default(),
             mass_start: self.mass_start,
             max_energy_growth: self.max_energy_growth,
             wall_seconds,
@@ -295,8 +303,10 @@ impl<'c> Runner<'c> {
             .map(|(every, _)| ((t_now / every + 1e-9).floor() + 1.0) * every);
         let mut failure = None;
         // With a checkpoint folder, the state at the last healthy sample, to save if the next
-        // check fails (a copy per probe interval: small next to the steps in between).
-        let mut last_healthy = options.checkpoint.map(|_| self.checkpoint(0.0));
+        // check fails (a copy of the particles per probe interval: small next to the steps in
+        // between). Its probe series is the run's own at failure time, which stops growing at
+        // that same sample, so it is not copied here.
+        let mut last_healthy = options.checkpoint.map(|_| self.checkpoint_state(0.0));
         let interrupted = 'run: loop {
             // Output times are k · interval, computed from k so that rounding does not accumulate.
             let target = round_time(self.next_sample as f64 * interval).min(until);
@@ -330,7 +340,7 @@ impl<'c> Runner<'c> {
             self.series.values.push(self.probes.sample(&self.sim));
             self.next_sample += 1;
             if last_healthy.is_some() {
-                last_healthy = Some(self.checkpoint(0.0));
+                last_healthy = Some(self.checkpoint_state(0.0));
             }
             while let Some(&t) = pending.peek() {
                 if !same(t, target) {
@@ -362,6 +372,7 @@ impl<'c> Runner<'c> {
                 Some(self.checkpoint(wall_seconds))
             } else if failure.is_some() {
                 last_healthy.map(|mut c| {
+                    c.series = self.series.clone();
                     c.wall_seconds = wall_seconds;
                     c
                 })
