@@ -1,18 +1,13 @@
 //! Bad case files and arguments: one clear line naming the file and field, exit code 2, no panic.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
+use std::path::{Path, PathBuf};
+
+/// Runs sphlab: (exit code, stderr).
 fn sphlab(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_sphlab"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    let (code, _, stderr) = common::sphlab(args);
+    (code, stderr)
 }
 
 /// Writes the shipped dam_break case with one edit into a temporary file.

@@ -1,20 +1,9 @@
 //! `sphlab bench`: a tiny configuration runs and writes a complete bench.json; bad arguments are
 //! refused with one line and exit code 2.
 
-use std::process::Command;
+mod common;
 
-fn sphlab(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_sphlab"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use common::sphlab;
 
 fn positive(v: &serde_json::Value, path: &str) -> f64 {
     let x = v

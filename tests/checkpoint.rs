@@ -121,19 +121,16 @@ fn ctrl_c_keeps_valid_files_and_a_checkpoint_that_resumes_exactly() {
         .status()
         .unwrap();
     let status = child.wait().unwrap();
-    if status.success() {
-        // The run finished before the signal landed: nothing to test on this machine.
-        eprintln!("run ended before Ctrl-C; skipping the interrupted part");
-    } else {
-        assert_eq!(status.code(), Some(130), "Ctrl-C exits with 130");
-        let json = std::fs::read_to_string(stopped.join("run.json")).unwrap();
-        assert!(json.contains("\"interrupted\": true"), "{json}");
-        let csv = std::fs::read_to_string(stopped.join("probes.csv")).unwrap();
-        assert!(
-            csv.starts_with("t,front,") && csv.ends_with('\n'),
-            "valid CSV"
-        );
-    }
+    // The run needs several seconds and the signal comes after its first checkpoint at
+    // t = 0.1 s, so it must have been interrupted.
+    assert_eq!(status.code(), Some(130), "Ctrl-C exits with 130");
+    let json = std::fs::read_to_string(stopped.join("run.json")).unwrap();
+    assert!(json.contains("\"interrupted\": true"), "{json}");
+    let csv = std::fs::read_to_string(stopped.join("probes.csv")).unwrap();
+    assert!(
+        csv.starts_with("t,front,") && csv.ends_with('\n'),
+        "valid CSV"
+    );
     ok(&sphlab(&["resume", s(&stopped), "--until", "1.0"]));
     ok(&sphlab(&[&args[..], &["--out", s(&whole)]].concat()));
     let a = std::fs::read(stopped.join("probes.csv")).unwrap();

@@ -54,13 +54,7 @@ fn wendland_no_slip_laminar_still_water_stays_at_rest() {
     assert!(case.effect_names().contains(&"laminar_viscosity"));
     let out = common::run_case(&case, 0.3);
     common::assert_conserved(&out);
-    let max_speed = out
-        .sim
-        .fluid
-        .vel
-        .iter()
-        .map(|v| v.length())
-        .fold(0.0, f64::max);
+    let max_speed = common::max_speed(&out);
     // 1% of sqrt(g H), as for the shipped still-water case.
     assert!(
         max_speed < 0.01 * (9.81f64 * 0.12).sqrt(),

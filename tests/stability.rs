@@ -154,13 +154,7 @@ fn still_water_at_rest_after_5s() {
     let out = survives(&case, 5.0);
     // 1% of sqrt(g H), the scale of any motion a wave of the tank's depth would have.
     let limit = 0.01 * (9.81f64 * 0.12).sqrt();
-    let v_max = out
-        .sim
-        .fluid
-        .vel
-        .iter()
-        .map(|v| v.length())
-        .fold(0.0, f64::max);
+    let v_max = common::max_speed(&out);
     assert!(
         v_max < limit,
         "max speed {v_max} m/s after 5 s, limit {limit}"

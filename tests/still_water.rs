@@ -14,13 +14,7 @@ fn still_water_stays_at_rest_with_hydrostatic_pressure() {
     let dx = case.dx();
 
     // At rest: spurious currents below 1% of the long-wave speed sqrt(g H) = 1.085 m/s.
-    let max_speed = out
-        .sim
-        .fluid
-        .vel
-        .iter()
-        .map(|v| v.length())
-        .fold(0.0, f64::max);
+    let max_speed = common::max_speed(&out);
     assert!(
         max_speed < 0.01 * (g * depth).sqrt(),
         "max speed after 1 s: {max_speed} m/s"

@@ -3,12 +3,12 @@
 
 mod common;
 
+use common::sphlab;
 use sphlab::case::Case;
 use sphlab::output::probes_csv;
 use sphlab::run::ProbeSeries;
 use sphlab::study::{self, Outcome, Plan, Record, cache, report};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 const L: f64 = 0.146;
@@ -212,19 +212,6 @@ fn ctrl_c_keeps_the_finished_runs_and_writes_their_table() {
     );
     let csv = std::fs::read_to_string(dir.join("out/study.csv")).unwrap();
     assert_eq!(csv.lines().count(), 2, "{csv}");
-}
-
-fn sphlab(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_sphlab"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
 }
 
 #[test]
