@@ -1,5 +1,5 @@
 //! `cargo bench`: the solver's two neighbour loops (the force pass, in its two parts, and the
-//! density rate), the neighbour sort and a whole time step, on the dam break at dx = L/100
+//! density rate), a neighbour-list rebuild and a whole time step, on the dam break at dx = L/100
 //! (20,000 fluid particles), on rayon's default thread pool (all cores).
 //!
 //! The loops run on the state after a few steps, copied out of the simulation: they rewrite
@@ -9,7 +9,6 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::DVec2;
 use sphlab::case::Case;
-use sphlab::sph::neighbours::{CellSorter, CellStarts};
 use sphlab::sph::scheme::assemble;
 use std::hint::black_box;
 use std::path::Path;
@@ -52,10 +51,9 @@ fn kernels(c: &mut Criterion) {
     g.bench_function("density_rate", |b| {
         b.iter(|| scheme.density_rate(body, &nb, &fluid, &walls, &mut drho))
     });
-    let mut sorter = CellSorter::default();
-    let mut cells = CellStarts::default();
-    g.bench_function("cell sort (keys + counting sort, no permutation)", |b| {
-        b.iter(|| sorter.sort(&nb.grid, black_box(&fluid.pos), &mut cells))
+    let mut rebuilt = dam_break_20k();
+    g.bench_function("neighbour rebuild (sort, permutation, lists)", |b| {
+        b.iter(|| rebuilt.rebuild_neighbours())
     });
     g.bench_function("whole step", |b| b.iter(|| sim.step()));
     g.finish();

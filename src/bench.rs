@@ -137,7 +137,7 @@ fn round_sig(x: f64, digits: i32) -> f64 {
 /// One value per phase of a step, in the order they run.
 #[derive(Clone, Copy, Debug, Default, Serialize)]
 pub struct PerPhase {
-    pub sort: f64,
+    pub neighbours: f64,
     pub wall_pressure: f64,
     pub forces: f64,
     pub density_rate: f64,
@@ -148,7 +148,7 @@ pub struct PerPhase {
 impl PerPhase {
     fn from_fn(mut f: impl FnMut(Phase) -> f64) -> Self {
         Self {
-            sort: f(Phase::Sort),
+            neighbours: f(Phase::Neighbours),
             wall_pressure: f(Phase::WallPressure),
             forces: f(Phase::Forces),
             density_rate: f(Phase::DensityRate),
@@ -159,7 +159,7 @@ impl PerPhase {
 
     fn get(&self, phase: Phase) -> f64 {
         match phase {
-            Phase::Sort => self.sort,
+            Phase::Neighbours => self.neighbours,
             Phase::WallPressure => self.wall_pressure,
             Phase::Forces => self.forces,
             Phase::DensityRate => self.density_rate,
@@ -186,9 +186,9 @@ pub struct Pairs {
     pub fluid_wall: u64,
     pub fluid_fluid_per_particle: f64,
     pub fluid_wall_per_particle: f64,
-    /// Particles in the visited cells, fluid and wall (self included).
+    /// Entries of the neighbour lists, fluid and wall: what the loops visit.
     pub candidates: u64,
-    /// Share of candidates within the support: what the cell search does not waste.
+    /// Share of candidates within the support: what the lists' skin does not waste.
     pub hit_ratio: f64,
     /// Pair evaluations per step: forces (fluid + wall neighbours), wall pressure (each
     /// fluid–wall pair seen from the wall), density rate (fluid + wall neighbours):
@@ -259,6 +259,12 @@ pub struct Config {
     /// (fluid_fluid + fluid_wall) / mean density-rate phase.
     pub density_pairs_per_second: f64,
     pub memory: Memory,
+    /// Neighbour-list rebuilds during the measured steps (they happen when particles have moved
+    /// half the lists' skin: rarely near t = 0, every few steps in a developed flow).
+    pub neighbour_rebuilds: u64,
+    /// One rebuild (sort by cell, permutation, lists), forced after the measured steps: the
+    /// median of a few [s].
+    pub rebuild_seconds: f64,
     /// CPU time this process got during the measured steps over threads × wall time: well below
     /// 1 means other work on the machine took our cores (rayon's idle threads also spin, so
     /// near 1 does not prove that every thread worked). None when the measured steps took under
@@ -421,6 +427,7 @@ fn measure(
     }
     let pairs = count_pairs(&sim);
     let t_start = sim.t;
+    let rebuilds_before = sim.neighbourhood().rebuilds();
     let mut per_step = Vec::with_capacity(steps as usize);
     let load_before = load_average();
     let cpu_before = process_cpu_seconds();
@@ -439,9 +446,15 @@ fn measure(
     let cpu_share = cpu.map(|c| c / (wall * threads as f64));
     let load = load_before.zip(load_average()).map(|(a, b)| [a, b]);
     let t_end = sim.t;
+    let neighbour_rebuilds = sim.neighbourhood().rebuilds() - rebuilds_before;
     health
         .check(&sim)
         .map_err(|m| (1, format!("{}: at t = {:.6} s: {m}", case.name(), sim.t)))?;
+    let rebuild_seconds = median((0..3).map(|_| {
+        let started = Instant::now();
+        sim.rebuild_neighbours();
+        started.elapsed().as_secs_f64()
+    }));
     let probes = time_probes(case, &sim, &health, (t_end - t_start) / steps as f64);
     let solver = sim.memory_use();
     let rss_after = proc_status_bytes("VmRSS");
@@ -497,6 +510,8 @@ fn measure(
         forces_pairs_per_second: local / mean.forces,
         density_pairs_per_second: local / mean.density_rate,
         memory,
+        neighbour_rebuilds,
+        rebuild_seconds,
         cpu_share,
         cpu_seconds_per_step: cpu.map(|c| c / steps as f64),
         load_average: load,
@@ -531,30 +546,31 @@ fn time_probes(case: &Case, sim: &Simulation, health: &Health, dt_mean: f64) -> 
     }
 }
 
-/// Counts the neighbour pairs within the kernel support and the candidates the cell search
-/// visits, with the solver's own grid.
+/// Counts the neighbour pairs within the kernel support and the candidates the loops visit to
+/// find them: the entries of the solver's neighbour lists.
 pub fn count_pairs(sim: &Simulation) -> Pairs {
     let nb = sim.neighbourhood();
     let h = sim.config().effects.h;
     let support2 = 4.0 * h * h;
     let (fluid, walls) = (&sim.fluid, &sim.walls);
-    let (mut ff, mut fw, mut candidates) = (0u64, 0u64, 0u64);
-    for (i, &x) in fluid.pos.iter().enumerate() {
-        nb.grid
-            .for_each_neighbour_range(&nb.fluid_cells, x, |range| {
-                candidates += range.len() as u64;
-                ff += range
-                    .filter(|&j| j != i && (x - fluid.pos[j]).length_squared() < support2)
-                    .count() as u64;
-            });
-        nb.grid
-            .for_each_neighbour_range(&nb.wall_cells, x, |range| {
-                candidates += range.len() as u64;
-                fw += range
-                    .filter(|&w| (x - walls.pos[w]).length_squared() < support2)
-                    .count() as u64;
-            });
-    }
+    let mut counts = vec![(0u64, 0u64, 0u64); fluid.len()];
+    nb.fluid_lists
+        .par_map(&mut counts, |i, near_fluid, near_walls| {
+            let x = fluid.pos[i];
+            let within = |set: &[glam::DVec2], list: crate::sph::neighbours::Near<'_>| {
+                let mut count = 0;
+                list.for_each(|j| count += u64::from((x - set[j]).length_squared() < support2));
+                count
+            };
+            (
+                within(&fluid.pos, near_fluid),
+                within(&walls.pos, near_walls),
+                (near_fluid.len() + near_walls.len()) as u64,
+            )
+        });
+    let (ff, fw, candidates) = counts
+        .iter()
+        .fold((0, 0, 0), |a, c| (a.0 + c.0, a.1 + c.1, a.2 + c.2));
     let n = fluid.len().max(1) as f64;
     Pairs {
         fluid_fluid: ff,
@@ -652,13 +668,13 @@ pub fn table(r: &Report) -> String {
     writeln!(
         s,
         "{:>8} {:>6} {:>6} {:>3} {:>5} | {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} | {:>7} {:>7} {:>7} \
-         | {:>7} {:>7} {:>7} | {:>5} {:>5} | {:>4}",
+         | {:>7} {:>7} {:>7} | {:>5} {:>5} | {:>4} | {:>7} {:>4}",
         "dx",
         "fluid",
         "walls",
         "thr",
         "steps",
-        "sort",
+        "neighb",
         "walls",
         "forces",
         "density",
@@ -672,7 +688,9 @@ pub fn table(r: &Report) -> String {
         "nb/part",
         "B/p",
         "B/pRSS",
-        "cpu%"
+        "cpu%",
+        "rebuild",
+        "#rb"
     )
     .unwrap();
     for c in &r.configs {
@@ -685,13 +703,14 @@ pub fn table(r: &Report) -> String {
         writeln!(
             s,
             "{:>8} {:>6} {:>6} {:>3} {:>5} | {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} | \
-             {:>7.3} {:>7.3} {:>7.3} | {:>7.2} {:>7.1} {:>7.1} | {:>5.0} {:>5} | {:>4}",
+             {:>7.3} {:>7.3} {:>7.3} | {:>7.2} {:>7.1} {:>7.1} | {:>5.0} {:>5} | {:>4} | \
+             {:>7.3} {:>4}",
             format!("{}", c.dx),
             c.fluid_particles,
             c.wall_particles,
             c.threads,
             c.steps,
-            ms(m.sort),
+            ms(m.neighbours),
             ms(m.wall_pressure),
             ms(m.forces),
             ms(m.density_rate),
@@ -706,7 +725,9 @@ pub fn table(r: &Report) -> String {
             c.memory.solver_bytes_per_fluid_particle,
             rss,
             c.cpu_share
-                .map_or("-".to_string(), |x| format!("{:.0}", 100.0 * x))
+                .map_or("-".to_string(), |x| format!("{:.0}", 100.0 * x)),
+            ms(c.rebuild_seconds),
+            c.neighbour_rebuilds
         )
         .unwrap();
     }
@@ -715,7 +736,10 @@ pub fn table(r: &Report) -> String {
         "(total excludes probes; Mpst/s = million particle-steps/s and Mpair/s = million pair \
          evaluations/s, both from the median step; nb/part = neighbours per fluid particle; B/p = \
          bytes per fluid particle in the solver's vectors, B/pRSS = peak resident growth; cpu% = \
-         CPU time we got / (threads × wall): well below 100, other work took our cores)"
+         CPU time we got / (threads × wall): well below 100, other work took our cores; rebuild = \
+         one neighbour-list rebuild (sort + lists) in ms, #rb = rebuilds during the measured steps, \
+         counted in neighb: few near t = 0, where the water has not started moving, one every few \
+         steps in a developed flow)"
     )
     .unwrap();
     for e in &r.exponents {
@@ -735,13 +759,13 @@ pub fn table(r: &Report) -> String {
         writeln!(
             s,
             "parallel efficiency T1/({}·T{}) at {} particles: {:.2} (fastest steps {:.2}; phase \
-             means: sort {:.2}, walls {:.2}, forces {:.2}, density {:.2}, integrate {:.2}, dt {:.2})",
+             means: neighbours {:.2}, walls {:.2}, forces {:.2}, density {:.2}, integrate {:.2}, dt {:.2})",
             e.threads,
             e.threads,
             e.fluid_particles,
             e.efficiency,
             e.efficiency_fastest_steps,
-            p.sort,
+            p.neighbours,
             p.wall_pressure,
             p.forces,
             p.density_rate,

@@ -7,17 +7,19 @@
 //! is an error message, never a panic.
 
 use crate::run::ProbeSeries;
+use crate::sph::neighbours::NeighbourState;
 use crate::sph::{DensityExtreme, RunStats};
 use glam::DVec2;
 
 const MAGIC: &[u8; 8] = b"SPHLABCK";
-const VERSION: u32 = 1;
+/// 2: the neighbour grid and the fluid's cell ranges (sphlab with neighbour lists).
+const VERSION: u32 = 2;
 /// File name of a run's checkpoint inside its output folder.
 pub const FILE: &str = "checkpoint.bin";
 
-/// The part of a [`crate::sph::Simulation`] that changes during a run. Walls and the neighbour
-/// grid are rebuilt from the case; arrays keep their current (cell-sorted) order so that the next
-/// sort, and every sum after it, is the same as in an uninterrupted run.
+/// The part of a [`crate::sph::Simulation`] that changes during a run. Walls are rebuilt from the
+/// case; arrays keep their current (cell-sorted) order and the neighbour search its grid, so that
+/// the next sort, and every sum after it, is the same as in an uninterrupted run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolverState {
     pub pos: Vec<DVec2>,
@@ -31,6 +33,7 @@ pub struct SolverState {
     pub steps: u64,
     pub max_speed: f64,
     pub stats: RunStats,
+    pub neighbours: NeighbourState,
 }
 
 /// What the health checks have accumulated.
@@ -71,10 +74,7 @@ impl Checkpoint {
         w.vec2s(&s.pos);
         w.vec2s(&s.vel);
         w.f64s(&s.rho);
-        w.u64(s.id.len() as u64);
-        for &i in &s.id {
-            w.u32(i);
-        }
+        w.u32s(&s.id);
         w.vec2s(&s.acc);
         w.f64s(&s.drho);
         for v in [s.t, s.dt, s.max_speed] {
@@ -90,6 +90,17 @@ impl Checkpoint {
         for v in [wd.pos.x, wd.pos.y, wd.t] {
             w.f64(v);
         }
+        let nb = &s.neighbours;
+        for v in [
+            nb.grid_lo.x,
+            nb.grid_lo.y,
+            nb.grid_hi.x,
+            nb.grid_hi.y,
+            nb.drift,
+        ] {
+            w.f64(v);
+        }
+        w.u32s(&nb.fluid_cells);
         let h = &self.health;
         for v in [h.energy_start, h.work, h.dt_start] {
             w.f64(v);
@@ -126,8 +137,7 @@ impl Checkpoint {
         let pos = r.vec2s()?;
         let vel = r.vec2s()?;
         let rho = r.f64s()?;
-        let n = r.len(4)?;
-        let id = (0..n).map(|_| r.u32()).collect::<Result<Vec<_>, _>>()?;
+        let id = r.u32s()?;
         let acc = r.vec2s()?;
         let drho = r.f64s()?;
         let (t, dt, max_speed) = (r.f64()?, r.f64()?, r.f64()?);
@@ -136,6 +146,12 @@ impl Checkpoint {
             (r.f64()?, r.f64()?, r.f64()?, r.f64()?);
         let worst_id = r.u32()?;
         let (wx, wy, wt) = (r.f64()?, r.f64()?, r.f64()?);
+        let neighbours = NeighbourState {
+            grid_lo: DVec2::new(r.f64()?, r.f64()?),
+            grid_hi: DVec2::new(r.f64()?, r.f64()?),
+            drift: r.f64()?,
+            fluid_cells: r.u32s()?,
+        };
         let health = HealthState {
             energy_start: r.f64()?,
             work: r.f64()?,
@@ -182,6 +198,7 @@ impl Checkpoint {
                         t: wt,
                     },
                 },
+                neighbours,
             },
             health,
             next_sample,
@@ -212,6 +229,12 @@ impl Writer {
     fn str(&mut self, s: &str) {
         self.u64(s.len() as u64);
         self.0.extend_from_slice(s.as_bytes());
+    }
+    fn u32s(&mut self, v: &[u32]) {
+        self.u64(v.len() as u64);
+        for &x in v {
+            self.u32(x);
+        }
     }
     fn f64s(&mut self, v: &[f64]) {
         self.u64(v.len() as u64);
@@ -269,6 +292,10 @@ impl Reader<'_> {
         let n = self.len(1)?;
         String::from_utf8(self.take(n)?.to_vec()).map_err(|_| "the checkpoint is corrupt".into())
     }
+    fn u32s(&mut self) -> Result<Vec<u32>, String> {
+        let n = self.len(4)?;
+        (0..n).map(|_| self.u32()).collect()
+    }
     fn f64s(&mut self) -> Result<Vec<f64>, String> {
         let n = self.len(8)?;
         (0..n).map(|_| self.f64()).collect()
@@ -311,6 +338,12 @@ mod tests {
                         pos: DVec2::new(0.3, 0.0),
                         t: 0.05,
                     },
+                },
+                neighbours: NeighbourState {
+                    grid_lo: DVec2::new(-0.1, -0.1),
+                    grid_hi: DVec2::new(0.5, 0.4),
+                    fluid_cells: vec![0, 0, 1, 2, 2],
+                    drift: 1e-4,
                 },
             },
             health: HealthState {

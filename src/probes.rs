@@ -133,7 +133,7 @@ impl<K: Kernel> Field<'_, K> {
     /// Shepard interpolation of the pressure of fluid and wall particles.
     fn pressure(&self, x: DVec2) -> f64 {
         let s = self.sim;
-        let (pf, pw) = self.sums(x, |f| s.fluid.p[f], |w| s.walls.p[w]);
+        let (pf, pw) = self.sums(x, |f| s.fluid.p[f], |w| s.walls.state[w].p);
         let (vf, vw) = self.sums(x, |_| 1.0, |_| 1.0);
         if vf + vw > 0.0 {
             (pf + pw) / (vf + vw)
@@ -147,25 +147,19 @@ impl<K: Kernel> Field<'_, K> {
         let s = self.sim;
         let nb = s.neighbourhood();
         let mut fluid = 0.0;
-        nb.grid
-            .for_each_neighbour_range(&nb.fluid_cells, x, |range| {
-                for f in range {
-                    let r2 = (x - s.fluid.pos[f]).length_squared();
-                    if r2 < self.support2 {
-                        fluid += qf(f) * s.fluid.mass / s.fluid.rho[f] * self.kernel.w(r2.sqrt());
-                    }
-                }
-            });
+        nb.for_each_fluid_near(x, |f| {
+            let r2 = (x - s.fluid.pos[f]).length_squared();
+            if r2 < self.support2 {
+                fluid += qf(f) * s.fluid.mass / s.fluid.rho[f] * self.kernel.w(r2.sqrt());
+            }
+        });
         let mut walls = 0.0;
-        nb.grid
-            .for_each_neighbour_range(&nb.wall_cells, x, |range| {
-                for w in range {
-                    let r2 = (x - s.walls.pos[w]).length_squared();
-                    if r2 < self.support2 {
-                        walls += qw(w) * s.walls.mass[w] / self.rho0 * self.kernel.w(r2.sqrt());
-                    }
-                }
-            });
+        nb.for_each_wall_near(x, |w| {
+            let r2 = (x - s.walls.pos[w]).length_squared();
+            if r2 < self.support2 {
+                walls += qw(w) * s.walls.mass[w] / self.rho0 * self.kernel.w(r2.sqrt());
+            }
+        });
         (fluid, walls)
     }
 }

@@ -46,7 +46,7 @@ fn tiny_bench_writes_bench_json() {
             "/fluid_particles",
             "/wall_particles",
             "/dt_mean",
-            "/seconds_per_step_mean/sort",
+            "/seconds_per_step_mean/neighbours",
             "/seconds_per_step_mean/wall_pressure",
             "/seconds_per_step_mean/forces",
             "/seconds_per_step_mean/density_rate",
@@ -70,7 +70,7 @@ fn tiny_bench_writes_bench_json() {
         }
         // Phase means add up to the mean step.
         let sum: f64 = [
-            "sort",
+            "neighbours",
             "wall_pressure",
             "forces",
             "density_rate",

@@ -13,8 +13,8 @@
 //! Euler for sound waves and grow without bound.
 
 use super::effects::{BodyForce, Tait};
-use super::neighbours::{CellGrid, CellSorter, CellStarts, permute, vec_bytes};
-use super::particles::{Fluid, Rates, Walls};
+use super::neighbours::{CellGrid, counting_sort, permute, vec_bytes};
+use super::particles::{Fluid, Rates, WallState, Walls};
 use super::scheme::{self, Neighbourhood, PairEffects, Scheme};
 use super::timing::{Phase, PhaseTimes, StepClock};
 use crate::checkpoint::SolverState;
@@ -65,7 +65,7 @@ pub struct MemoryUse {
     pub walls: usize,
     /// dv/dt and dρ/dt.
     pub rates: usize,
-    /// Cell starts of fluid and walls, and the sorter's keys, cursors and order.
+    /// Grid cells, neighbour lists, and the sort's keys and order.
     pub neighbours: usize,
     /// Permutation buffers.
     pub scratch: usize,
@@ -76,6 +76,11 @@ impl MemoryUse {
         self.fluid + self.walls + self.rates + self.neighbours + self.scratch
     }
 }
+
+/// Skin of the neighbour lists as a fraction of the kernel support. A wider skin means rebuilds
+/// further apart but longer lists to walk at every step; 0.15 was the fastest of those `sphlab
+/// bench` measured (see bench/README.md).
+pub const LIST_SKIN: f64 = 0.15;
 
 /// A fluid and its walls advancing in time.
 pub struct Simulation {
@@ -91,7 +96,6 @@ pub struct Simulation {
     scheme: Box<dyn Scheme>,
     rates: Rates,
     nb: Neighbourhood,
-    sorter: CellSorter,
     scratch_vec: Vec<DVec2>,
     scratch_f64: Vec<f64>,
     scratch_u32: Vec<u32>,
@@ -100,21 +104,33 @@ pub struct Simulation {
 impl Simulation {
     pub fn new(mut fluid: Fluid, mut walls: Walls, config: SolverConfig) -> Self {
         let support = 2.0 * config.effects.h;
+        // Walls do not move in the tank frame: sort them by cell once, for locality.
         let grid = CellGrid::new(config.bounds.0, config.bounds.1, support);
-        let mut sorter = CellSorter::default();
-        // Walls do not move in the tank frame: sort them once.
-        let mut wall_cells = CellStarts::default();
-        sorter.sort(&grid, &walls.pos, &mut wall_cells);
+        let keys: Vec<u32> = walls.pos.iter().map(|&p| grid.cell_of(p) as u32).collect();
+        let (mut starts, mut order) = (Vec::new(), Vec::new());
+        counting_sort(&keys, grid.cell_count() + 1, &mut starts, &mut order);
         let mut sv = Vec::new();
         let mut sf = Vec::new();
-        permute(&mut walls.pos, &sorter.order, &mut sv);
-        permute(&mut walls.mass, &sorter.order, &mut sf);
-        let nw = walls.len();
-        walls.p = vec![0.0; nw];
-        walls.rho = vec![config.eos.rho0; nw];
-        walls.ghost_vel = vec![DVec2::ZERO; nw];
+        permute(&mut walls.pos, &order, &mut sv);
+        permute(&mut walls.mass, &order, &mut sf);
+        walls.state = vec![
+            WallState {
+                p: 0.0,
+                rho: config.eos.rho0,
+                ghost_vel: DVec2::ZERO,
+            };
+            walls.len()
+        ];
         let n = fluid.len();
         fluid.p = vec![0.0; n];
+        fluid.p_term = vec![0.0; n];
+        // Set-up grew these by pushing; from here on they never change length.
+        for v in [&mut fluid.pos, &mut fluid.vel, &mut walls.pos] {
+            v.shrink_to_fit();
+        }
+        fluid.rho.shrink_to_fit();
+        fluid.id.shrink_to_fit();
+        walls.mass.shrink_to_fit();
         let scheme = scheme::assemble(config.effects, config.eos);
         let mut sim = Self {
             fluid,
@@ -135,17 +151,12 @@ impl Simulation {
                 acc: vec![DVec2::ZERO; n],
                 drho: vec![0.0; n],
             },
-            nb: Neighbourhood {
-                grid,
-                fluid_cells: CellStarts::default(),
-                wall_cells,
-            },
-            sorter,
+            nb: Neighbourhood::new(support, LIST_SKIN * support),
             scratch_vec: sv,
             scratch_f64: sf,
             scratch_u32: Vec::new(),
         };
-        sim.sort_fluid();
+        sim.rebuild_neighbours();
         sim.forces();
         sim.density_rate();
         sim.finish_step();
@@ -167,6 +178,7 @@ impl Simulation {
             steps: self.steps,
             max_speed: self.max_speed,
             stats: self.stats,
+            neighbours: self.nb.save(),
         }
     }
 
@@ -186,7 +198,8 @@ impl Simulation {
         (self.t, self.dt, self.steps) = (s.t, s.dt, s.steps);
         self.max_speed = s.max_speed;
         self.stats = s.stats;
-        Ok(())
+        self.nb
+            .restore(s.neighbours, &self.fluid.pos, &self.walls.pos)
     }
 
     pub fn config(&self) -> &SolverConfig {
@@ -206,16 +219,11 @@ impl Simulation {
                 + vec_bytes(&f.vel)
                 + vec_bytes(&f.rho)
                 + vec_bytes(&f.p)
+                + vec_bytes(&f.p_term)
                 + vec_bytes(&f.id),
-            walls: vec_bytes(&w.pos)
-                + vec_bytes(&w.mass)
-                + vec_bytes(&w.p)
-                + vec_bytes(&w.rho)
-                + vec_bytes(&w.ghost_vel),
+            walls: vec_bytes(&w.pos) + vec_bytes(&w.mass) + vec_bytes(&w.state),
             rates: vec_bytes(&self.rates.acc) + vec_bytes(&self.rates.drho),
-            neighbours: vec_bytes(&self.nb.fluid_cells.start)
-                + vec_bytes(&self.nb.wall_cells.start)
-                + self.sorter.heap_bytes(),
+            neighbours: self.nb.heap_bytes(),
             scratch: vec_bytes(&self.scratch_vec)
                 + vec_bytes(&self.scratch_f64)
                 + vec_bytes(&self.scratch_u32),
@@ -244,20 +252,27 @@ impl Simulation {
         let dt = self.dt;
         let half = 0.5 * dt;
         self.drift_half(half, true);
+        self.nb.moved(half * self.max_speed);
         clock.lap(Phase::Integrate);
-        self.sort_fluid();
-        clock.lap(Phase::Sort);
+        self.ensure_neighbours();
+        clock.lap(Phase::Neighbours);
         self.t += half;
         self.forces_with(clock);
         let Fluid { vel, .. } = &mut self.fluid;
-        vel.par_iter_mut()
+        let max_v2 = vel
+            .par_iter_mut()
             .zip(self.rates.acc.par_iter())
-            .for_each(|(v, a)| *v += dt * *a);
+            .map(|(v, a)| {
+                *v += dt * *a;
+                v.length_squared()
+            })
+            .reduce(|| 0.0, f64::max);
         self.drift_half(half, false);
+        self.nb.moved(half * max_v2.sqrt());
         self.t += half;
         clock.lap(Phase::Integrate);
-        self.sort_fluid();
-        clock.lap(Phase::Sort);
+        self.ensure_neighbours();
+        clock.lap(Phase::Neighbours);
         self.density_rate();
         clock.lap(Phase::DensityRate);
         let Fluid { rho, .. } = &mut self.fluid;
@@ -302,19 +317,27 @@ impl Simulation {
         }
     }
 
-    /// Re-sorts the fluid by cell so that neighbours sit close in memory and the cell lists are
-    /// exact for the current positions. The derivatives follow their particles.
-    fn sort_fluid(&mut self) {
+    /// Rebuilds the neighbour lists if particles may have moved too far since the last build.
+    fn ensure_neighbours(&mut self) {
+        if self.nb.is_stale() {
+            self.rebuild_neighbours();
+        }
+    }
+
+    /// Re-sorts the fluid by cell, so that neighbours sit close in memory, and rebuilds the
+    /// neighbour lists. Every per-particle array follows its particles. Steps do this themselves
+    /// when needed; calling it (as `sphlab bench` does, to time it) changes only the order.
+    pub fn rebuild_neighbours(&mut self) {
         let f = &mut self.fluid;
-        self.sorter
-            .sort(&self.nb.grid, &f.pos, &mut self.nb.fluid_cells);
-        let order = &self.sorter.order;
+        let order = self.nb.sort(&f.pos);
         permute(&mut f.pos, order, &mut self.scratch_vec);
         permute(&mut f.vel, order, &mut self.scratch_vec);
-        permute(&mut f.rho, order, &mut self.scratch_f64);
-        permute(&mut f.id, order, &mut self.scratch_u32);
-        permute(&mut self.rates.drho, order, &mut self.scratch_f64);
         permute(&mut self.rates.acc, order, &mut self.scratch_vec);
+        permute(&mut f.rho, order, &mut self.scratch_f64);
+        permute(&mut f.p, order, &mut self.scratch_f64);
+        permute(&mut self.rates.drho, order, &mut self.scratch_f64);
+        permute(&mut f.id, order, &mut self.scratch_u32);
+        self.nb.build_lists(&f.pos, &self.walls.pos);
     }
 
     fn forces(&mut self) {

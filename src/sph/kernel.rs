@@ -64,21 +64,18 @@ impl Kernel for CubicSpline {
 
     #[inline(always)]
     fn grad_factor(&self, r: f64) -> f64 {
-        // dW/dq = C { −2q + 1.5 q² ; −(2 − q)²/2 }, dW/dr = dW/dq / h.
+        // dW/dq = C { −2q + 1.5 q² ; −(2 − q)²/2 ; 0 }, dW/dr = dW/dq / h. Branch-free (both
+        // pieces computed, one selected) because neighbour lists mix pairs inside and outside
+        // the support unpredictably; outside, (2 − q) clamps to 0 and so does the factor.
         let q = r * self.inv_h;
+        let t = (2.0 - q).max(0.0);
         let dwdq = if q < 1.0 {
-            -2.0 * q + 1.5 * q * q
-        } else if q < 2.0 {
-            let t = 2.0 - q;
+            (-2.0 + 1.5 * q) * q
+        } else {
             -0.5 * t * t
-        } else {
-            return 0.0;
         };
-        if r > 0.0 {
-            self.norm * dwdq * self.inv_h / r
-        } else {
-            0.0
-        }
+        // At r = 0 (a particle with itself) dW/dq = 0 too: the factor is 0, not 0/0.
+        self.norm * dwdq * self.inv_h / r.max(f64::MIN_POSITIVE)
     }
 }
 
@@ -120,13 +117,8 @@ impl Kernel for WendlandC2 {
     #[inline(always)]
     fn grad_factor(&self, r: f64) -> f64 {
         // dW/dq = C · (−5 q) (1 − q/2)³, so W'/r = −5 C (1 − q/2)³ / h².
-        let q = r * self.inv_h;
-        if q < 2.0 {
-            let t = 1.0 - 0.5 * q;
-            -5.0 * self.norm * t * t * t * self.inv_h * self.inv_h
-        } else {
-            0.0
-        }
+        let t = (1.0 - 0.5 * r * self.inv_h).max(0.0);
+        -5.0 * self.norm * t * t * t * self.inv_h * self.inv_h
     }
 }
 

@@ -1,12 +1,25 @@
-//! Cell-linked list: a uniform grid of cells as wide as the kernel support. Particle sets are kept
-//! sorted by cell, so that a cell's particles are contiguous in memory and the three cells of a
-//! grid row form one contiguous index range.
+//! Neighbour search in two levels (Verlet 1967; the cell-linked list of Hockney & Eastwood).
+//!
+//! A uniform grid of cells one *list radius* wide (kernel support + a skin), fitted to the fluid,
+//! finds candidates. From it every fluid particle keeps a list of the fluid and wall particles
+//! within the list radius, and every wall particle a list of its fluid neighbours. The lists stay
+//! complete while no particle has moved more than half the skin since they were built, so they
+//! are rebuilt only every few steps; each rebuild first re-sorts the fluid by cell so that
+//! neighbours sit close in memory. The force and density loops then visit ~1.2× the true
+//! neighbours instead of the ~3× that a 3×3 block of support-wide cells holds.
+//!
+//! Every list is in ascending index order and every walk visits cells in a fixed order, so sums
+//! do not depend on the thread count, and a run restored from a checkpoint (which keeps the grid
+//! and the fluid's cell ranges, see [`NeighbourState`]) adds in the same order as the original.
 
 use glam::DVec2;
+use rayon::prelude::*;
 
+/// Uniform grid over a box; cells are at least `cell` wide.
 #[derive(Clone, Debug)]
 pub struct CellGrid {
-    origin: DVec2,
+    lo: DVec2,
+    hi: DVec2,
     inv_cell: f64,
     nx: usize,
     ny: usize,
@@ -21,7 +34,8 @@ impl CellGrid {
         // Widen the cells so that nx·cell spans the box exactly; a cell never shrinks below `cell`.
         let cell = (span.x / nx as f64).max(span.y / ny as f64).max(cell);
         Self {
-            origin: lo,
+            lo,
+            hi,
             inv_cell: 1.0 / cell,
             nx,
             ny,
@@ -32,38 +46,48 @@ impl CellGrid {
         self.nx * self.ny
     }
 
-    /// Cell coordinates, clamped into the grid. Clamping keeps neighbours correct (it never moves
-    /// two coordinates further apart) and only costs speed for particles outside the box.
-    #[inline(always)]
-    pub fn coords(&self, p: DVec2) -> (usize, usize) {
-        let c = (p - self.origin) * self.inv_cell;
-        let cx = (c.x.max(0.0) as usize).min(self.nx - 1);
-        let cy = (c.y.max(0.0) as usize).min(self.ny - 1);
-        (cx, cy)
+    /// The box the grid covers.
+    pub fn bounds(&self) -> (DVec2, DVec2) {
+        (self.lo, self.hi)
     }
 
+    /// Cell coordinates of `p`, None outside the box (or for a non-finite point).
+    #[inline(always)]
+    fn coords(&self, p: DVec2) -> Option<(usize, usize)> {
+        let c = (p - self.lo) * self.inv_cell;
+        if !(c.x >= 0.0 && c.y >= 0.0) {
+            return None;
+        }
+        let (cx, cy) = (c.x as usize, c.y as usize);
+        (cx < self.nx && cy < self.ny).then_some((cx, cy))
+    }
+
+    /// Index of the cell holding `p`; `cell_count()` (the "outside" bucket) outside the box.
     #[inline(always)]
     pub fn cell_of(&self, p: DVec2) -> usize {
-        let (cx, cy) = self.coords(p);
-        cy * self.nx + cx
+        self.coords(p)
+            .map_or(self.cell_count(), |(cx, cy)| cy * self.nx + cx)
     }
 
-    /// Calls `f(range)` for the (up to) three contiguous index ranges of `cells` that hold every
-    /// particle within one cell of `p`.
+    /// Calls `f(range)` for the (up to) three contiguous ranges of a set sorted by cell (`starts`
+    /// from [`counting_sort`]) that hold every member within one cell of `p`. Nothing for a point
+    /// outside the box: the box is fitted with a margin so that no member is within a cell of it.
     #[inline(always)]
     pub fn for_each_neighbour_range(
         &self,
-        cells: &CellStarts,
+        starts: &[u32],
         p: DVec2,
         mut f: impl FnMut(std::ops::Range<usize>),
     ) {
-        let (cx, cy) = self.coords(p);
+        let Some((cx, cy)) = self.coords(p) else {
+            return;
+        };
         let x0 = cx.saturating_sub(1);
         let x1 = (cx + 1).min(self.nx - 1);
         for row in cy.saturating_sub(1)..=(cy + 1).min(self.ny - 1) {
             let base = row * self.nx;
-            let start = cells.start[base + x0] as usize;
-            let end = cells.start[base + x1 + 1] as usize;
+            let start = starts[base + x0] as usize;
+            let end = starts[base + x1 + 1] as usize;
             if start < end {
                 f(start..end);
             }
@@ -71,52 +95,38 @@ impl CellGrid {
     }
 }
 
-/// `start[c]..start[c + 1]` are the indices of the particles in cell c (a sorted set).
-#[derive(Clone, Debug, Default)]
-pub struct CellStarts {
-    pub start: Vec<u32>,
+/// Stable counting sort of items by bucket: afterwards `starts[b]..starts[b + 1]` are the positions
+/// of bucket b's items in `order`, and `order[k]` is the item at position k. Reuses its buffers.
+pub fn counting_sort(keys: &[u32], buckets: usize, starts: &mut Vec<u32>, order: &mut Vec<u32>) {
+    starts.clear();
+    starts.resize(buckets + 1, 0);
+    for &k in keys {
+        starts[k as usize] += 1;
+    }
+    // Inclusive prefix sums: starts[b] = end of bucket b. Placing items from the last one down
+    // leaves starts[b] at the bucket's beginning and keeps equal keys in their original order.
+    let mut sum = 0;
+    for s in starts.iter_mut() {
+        sum += *s;
+        *s = sum;
+    }
+    order.clear();
+    order.resize(keys.len(), 0);
+    for (i, &k) in keys.iter().enumerate().rev() {
+        let slot = &mut starts[k as usize];
+        *slot -= 1;
+        order[*slot as usize] = i as u32;
+    }
 }
 
-/// Sorts a particle set by cell with a stable counting sort. Reuses its buffers: no allocation
-/// once the sizes are reached.
-#[derive(Clone, Debug, Default)]
-pub struct CellSorter {
-    keys: Vec<u32>,
-    cursor: Vec<u32>,
-    /// order[k] = old index of the particle that goes to position k.
-    pub order: Vec<u32>,
-}
-
-impl CellSorter {
-    /// Bytes its buffers hold (their capacity).
-    pub fn heap_bytes(&self) -> usize {
-        vec_bytes(&self.keys) + vec_bytes(&self.cursor) + vec_bytes(&self.order)
-    }
-
-    /// Fills `cells` and `self.order` for the positions `pos`.
-    pub fn sort(&mut self, grid: &CellGrid, pos: &[DVec2], cells: &mut CellStarts) {
-        let n_cells = grid.cell_count();
-        self.keys.clear();
-        self.keys
-            .extend(pos.iter().map(|&p| grid.cell_of(p) as u32));
-        cells.start.clear();
-        cells.start.resize(n_cells + 1, 0);
-        for &k in &self.keys {
-            cells.start[k as usize + 1] += 1;
-        }
-        for c in 0..n_cells {
-            cells.start[c + 1] += cells.start[c];
-        }
-        self.order.clear();
-        self.order.resize(pos.len(), 0);
-        self.cursor.clear();
-        self.cursor.extend_from_slice(&cells.start[..n_cells]);
-        for (i, &k) in self.keys.iter().enumerate() {
-            let slot = &mut self.cursor[k as usize];
-            self.order[*slot as usize] = i as u32;
-            *slot += 1;
-        }
-    }
+/// Reorders `data` by `order` (new[k] = old[order[k]]) through a scratch buffer, in parallel.
+/// Copies back rather than swapping, so that each vector keeps its own (exact) capacity.
+pub fn permute<T: Copy + Send + Sync>(data: &mut [T], order: &[u32], scratch: &mut Vec<T>) {
+    order
+        .par_iter()
+        .map(|&i| data[i as usize])
+        .collect_into_vec(scratch);
+    data.copy_from_slice(scratch);
 }
 
 /// Bytes a vector holds: its capacity, not its length.
@@ -124,11 +134,447 @@ pub fn vec_bytes<T>(v: &Vec<T>) -> usize {
     v.capacity() * std::mem::size_of::<T>()
 }
 
-/// Reorders `data` by `order` (new[k] = old[order[k]]) through a scratch buffer.
-pub fn permute<T: Copy>(data: &mut Vec<T>, order: &[u32], scratch: &mut Vec<T>) {
-    scratch.clear();
-    scratch.extend(order.iter().map(|&i| data[i as usize]));
-    std::mem::swap(data, scratch);
+/// Particles per block of [`NeighbourLists`]: the unit of parallel work.
+const BLOCK: usize = 128;
+
+/// For each particle of a set, the indices of its candidate fluid neighbours, then of its wall
+/// neighbours. Stored in blocks of consecutive particles, each built and read by one task. As the
+/// fluid is sorted by cell, a block's neighbours span a few thousand indices: they are stored as
+/// 16-bit offsets from the block's smallest index (half the memory and memory traffic of plain
+/// indices), and as plain indices only in a block where they would not fit.
+#[derive(Clone, Debug, Default)]
+pub struct NeighbourLists {
+    blocks: Vec<ListBlock>,
+}
+
+#[derive(Clone, Debug, Default)]
+struct ListBlock {
+    /// Per particle of the block: end of its fluid entries, end of its wall entries.
+    ends: Vec<(u32, u32)>,
+    fluid_base: u32,
+    wall_base: u32,
+    /// The entries as offsets from the bases, or (if `wide`) as indices.
+    narrow: Vec<u16>,
+    wide: Vec<u32>,
+    is_wide: bool,
+}
+
+/// One particle's neighbours in one set.
+#[derive(Clone, Copy, Debug)]
+pub enum Near<'a> {
+    /// base + offset.
+    Offsets(usize, &'a [u16]),
+    Indices(&'a [u32]),
+}
+
+impl Near<'_> {
+    /// Calls `f(j)` for each neighbour j, in ascending order.
+    #[inline(always)]
+    pub fn for_each(self, mut f: impl FnMut(usize)) {
+        match self {
+            Near::Offsets(base, offsets) => {
+                for &o in offsets {
+                    f(base + o as usize);
+                }
+            }
+            Near::Indices(indices) => {
+                for &j in indices {
+                    f(j as usize);
+                }
+            }
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        match self {
+            Near::Offsets(_, o) => o.len(),
+            Near::Indices(i) => i.len(),
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    pub fn to_vec(self) -> Vec<u32> {
+        let mut v = Vec::with_capacity(self.len());
+        self.for_each(|j| v.push(j as u32));
+        v
+    }
+}
+
+thread_local! {
+    /// Where a block's lists are collected before they are packed; one per worker thread.
+    static COLLECT: std::cell::RefCell<Vec<u32>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Empties `v` and makes room for `len` items, growing (with a little slack) only when needed,
+/// so that a vector holds about what its largest use needs and rebuilds do not allocate.
+fn clear_for<T>(v: &mut Vec<T>, len: usize) {
+    v.clear();
+    if v.capacity() < len {
+        v.reserve_exact(len + len / 16);
+    }
+}
+
+impl ListBlock {
+    fn pack(&mut self, items: &[u32]) {
+        let (mut fluid, mut walls) = ((u32::MAX, 0), (u32::MAX, 0));
+        let mut begin = 0;
+        for &(fluid_end, end) in &self.ends {
+            for (part, range) in [
+                (&mut fluid, begin..fluid_end as usize),
+                (&mut walls, fluid_end as usize..end as usize),
+            ] {
+                for &j in &items[range] {
+                    *part = (part.0.min(j), part.1.max(j));
+                }
+            }
+            begin = end as usize;
+        }
+        let span = |(lo, hi): (u32, u32)| hi.saturating_sub(lo);
+        self.fluid_base = fluid.0.min(fluid.1);
+        self.wall_base = walls.0.min(walls.1);
+        self.is_wide = span(fluid) > u16::MAX as u32 || span(walls) > u16::MAX as u32;
+        if self.is_wide {
+            self.narrow.clear();
+            clear_for(&mut self.wide, items.len());
+            self.wide.extend_from_slice(items);
+            return;
+        }
+        self.wide.clear();
+        clear_for(&mut self.narrow, items.len());
+        let mut begin = 0;
+        for &(fluid_end, end) in &self.ends {
+            let (fluid_end, end) = (fluid_end as usize, end as usize);
+            let (fb, wb) = (self.fluid_base, self.wall_base);
+            self.narrow
+                .extend(items[begin..fluid_end].iter().map(|&j| (j - fb) as u16));
+            self.narrow
+                .extend(items[fluid_end..end].iter().map(|&w| (w - wb) as u16));
+            begin = end;
+        }
+    }
+
+    #[inline(always)]
+    fn lists(&self, begin: usize, fluid_end: usize, end: usize) -> (Near<'_>, Near<'_>) {
+        if self.is_wide {
+            (
+                Near::Indices(&self.wide[begin..fluid_end]),
+                Near::Indices(&self.wide[fluid_end..end]),
+            )
+        } else {
+            (
+                Near::Offsets(self.fluid_base as usize, &self.narrow[begin..fluid_end]),
+                Near::Offsets(self.wall_base as usize, &self.narrow[fluid_end..end]),
+            )
+        }
+    }
+}
+
+impl NeighbourLists {
+    /// Rebuilds the lists of n particles: `fluid(i, out)` and `walls(i, out)` push the candidates
+    /// in ascending order.
+    pub fn build(
+        &mut self,
+        n: usize,
+        fluid: impl Fn(usize, &mut Vec<u32>) + Sync,
+        walls: impl Fn(usize, &mut Vec<u32>) + Sync,
+    ) {
+        self.blocks.resize_with(n.div_ceil(BLOCK), Default::default);
+        self.blocks
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(b, block)| {
+                COLLECT.with_borrow_mut(|items| {
+                    items.clear();
+                    block.ends.clear();
+                    for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
+                        fluid(i, items);
+                        let fluid_end = items.len() as u32;
+                        walls(i, items);
+                        block.ends.push((fluid_end, items.len() as u32));
+                    }
+                    block.pack(items);
+                })
+            });
+    }
+
+    /// out[i] = f(i, fluid neighbours of i, wall neighbours of i), in parallel over blocks.
+    pub fn par_map<T: Send>(
+        &self,
+        out: &mut [T],
+        f: impl Fn(usize, Near<'_>, Near<'_>) -> T + Sync,
+    ) {
+        debug_assert_eq!(self.blocks.len(), out.len().div_ceil(BLOCK));
+        self.blocks
+            .par_iter()
+            .zip(out.par_chunks_mut(BLOCK))
+            .enumerate()
+            .for_each(|(b, (block, out))| {
+                let mut begin = 0;
+                for (k, (o, &(fluid_end, end))) in out.iter_mut().zip(&block.ends).enumerate() {
+                    let (fluid_end, end) = (fluid_end as usize, end as usize);
+                    let (near_fluid, near_walls) = block.lists(begin, fluid_end, end);
+                    *o = f(b * BLOCK + k, near_fluid, near_walls);
+                    begin = end;
+                }
+            });
+    }
+
+    /// Entries over all lists.
+    pub fn entries(&self) -> usize {
+        self.blocks
+            .iter()
+            .map(|b| b.ends.last().map_or(0, |e| e.1 as usize))
+            .sum()
+    }
+
+    /// Blocks whose neighbours span too many indices for 16-bit offsets.
+    pub fn wide_blocks(&self) -> usize {
+        self.blocks.iter().filter(|b| b.is_wide).count()
+    }
+
+    pub fn heap_bytes(&self) -> usize {
+        vec_bytes(&self.blocks)
+            + self
+                .blocks
+                .iter()
+                .map(|b| vec_bytes(&b.ends) + vec_bytes(&b.narrow) + vec_bytes(&b.wide))
+                .sum::<usize>()
+    }
+}
+
+/// What a checkpoint keeps of the neighbour search so that a resumed run adds up its sums in the
+/// same order: the grid, the fluid's cell ranges (from the positions of the last rebuild) and how
+/// far particles may have moved since.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NeighbourState {
+    pub grid_lo: DVec2,
+    pub grid_hi: DVec2,
+    pub fluid_cells: Vec<u32>,
+    pub drift: f64,
+}
+
+/// The grid, the cell ranges of fluid and walls, and the neighbour lists.
+#[derive(Clone, Debug)]
+pub struct Neighbourhood {
+    /// Kernel support 2h: the largest distance at which particles interact.
+    support: f64,
+    /// Extra list radius; half of it is how far a particle may move before the lists are rebuilt.
+    skin: f64,
+    pub grid: CellGrid,
+    /// Cell ranges of the fluid, which is sorted by cell at each rebuild.
+    fluid_cells: Vec<u32>,
+    /// Walls inside the grid, by cell: `wall_order[wall_cells[c]..wall_cells[c + 1]]`.
+    wall_cells: Vec<u32>,
+    wall_order: Vec<u32>,
+    /// Per fluid particle: fluid and wall particles within the list radius.
+    pub fluid_lists: NeighbourLists,
+    /// Per wall particle: fluid particles within the list radius.
+    pub wall_lists: NeighbourLists,
+    /// Upper bound of the distance any fluid particle has moved since the last rebuild.
+    drift: f64,
+    rebuilds: u64,
+    keys: Vec<u32>,
+    /// order[k] = old index of the fluid particle that the last sort moved to position k.
+    order: Vec<u32>,
+}
+
+impl Neighbourhood {
+    /// An empty neighbourhood; call [`Neighbourhood::sort`] and [`Neighbourhood::build_lists`].
+    pub fn new(support: f64, skin: f64) -> Self {
+        Self {
+            support,
+            skin,
+            grid: CellGrid::new(DVec2::ZERO, DVec2::ONE, 1.0),
+            fluid_cells: Vec::new(),
+            wall_cells: Vec::new(),
+            wall_order: Vec::new(),
+            fluid_lists: NeighbourLists::default(),
+            wall_lists: NeighbourLists::default(),
+            drift: f64::INFINITY,
+            rebuilds: 0,
+            keys: Vec::new(),
+            order: Vec::new(),
+        }
+    }
+
+    /// Support plus skin: the width of a cell and the radius of the lists.
+    pub fn list_radius(&self) -> f64 {
+        self.support + self.skin
+    }
+
+    /// Records that every fluid particle moved at most `distance`.
+    pub fn moved(&mut self, distance: f64) {
+        self.drift += distance;
+    }
+
+    /// Whether the lists may miss a pair within the support: two particles may have closed in by
+    /// more than the skin since they were built.
+    pub fn is_stale(&self) -> bool {
+        // Written so that a NaN drift (from a broken state) reads as stale.
+        (2.0 * self.drift > self.skin) || self.drift.is_nan()
+    }
+
+    /// Lists built so far.
+    pub fn rebuilds(&self) -> u64 {
+        self.rebuilds
+    }
+
+    /// Fits the grid to the fluid (with a margin of two cells, so that every wall within a cell
+    /// of any point near the fluid is in the grid) and sorts the fluid by cell. Returns the
+    /// permutation the caller applies to every fluid array before [`Neighbourhood::build_lists`].
+    pub fn sort(&mut self, pos: &[DVec2]) -> &[u32] {
+        let (lo, hi) = pos
+            .par_iter()
+            .fold(
+                || (DVec2::INFINITY, DVec2::NEG_INFINITY),
+                |(lo, hi), &p| (lo.min(p), hi.max(p)),
+            )
+            .reduce(
+                || (DVec2::INFINITY, DVec2::NEG_INFINITY),
+                |a, b| (a.0.min(b.0), a.1.max(b.1)),
+            );
+        let margin = DVec2::splat(2.0 * self.list_radius());
+        let (lo, hi) = if lo.is_finite() && hi.is_finite() {
+            (lo - margin, hi + margin)
+        } else {
+            (DVec2::ZERO, margin)
+        };
+        self.grid = CellGrid::new(lo, hi, self.list_radius());
+        let grid = &self.grid;
+        pos.par_iter()
+            .map(|&p| grid.cell_of(p) as u32)
+            .collect_into_vec(&mut self.keys);
+        counting_sort(
+            &self.keys,
+            grid.cell_count() + 1,
+            &mut self.fluid_cells,
+            &mut self.order,
+        );
+        &self.order
+    }
+
+    /// Bins the walls into the grid and rebuilds the lists for the fluid positions (sorted by
+    /// [`Neighbourhood::sort`], or as restored by [`Neighbourhood::restore`]).
+    pub fn build_lists(&mut self, fluid: &[DVec2], walls: &[DVec2]) {
+        let grid = &self.grid;
+        walls
+            .par_iter()
+            .map(|&p| grid.cell_of(p) as u32)
+            .collect_into_vec(&mut self.keys);
+        counting_sort(
+            &self.keys,
+            grid.cell_count() + 1,
+            &mut self.wall_cells,
+            &mut self.wall_order,
+        );
+        let r2 = self.list_radius().powi(2);
+        let mut fluid_lists = std::mem::take(&mut self.fluid_lists);
+        let mut wall_lists = std::mem::take(&mut self.wall_lists);
+        let this = &*self;
+        let fluid_within = |x: DVec2, skip: usize, out: &mut Vec<u32>| {
+            this.grid
+                .for_each_neighbour_range(&this.fluid_cells, x, |range| {
+                    out.extend(
+                        range
+                            .filter(|&j| j != skip && (x - fluid[j]).length_squared() < r2)
+                            .map(|j| j as u32),
+                    );
+                });
+        };
+        fluid_lists.build(
+            fluid.len(),
+            |i, out| fluid_within(fluid[i], i, out),
+            |i, out| {
+                let x = fluid[i];
+                let start = out.len();
+                this.for_each_wall_near(x, |w| {
+                    if (x - walls[w]).length_squared() < r2 {
+                        out.push(w as u32);
+                    }
+                });
+                // Cells come in row order, walls in set-up order within them: make the order
+                // the ascending one that the fluid lists have.
+                out[start..].sort_unstable();
+            },
+        );
+        wall_lists.build(
+            walls.len(),
+            |w, out| fluid_within(walls[w], usize::MAX, out),
+            |_, _| {},
+        );
+        self.fluid_lists = fluid_lists;
+        self.wall_lists = wall_lists;
+        self.drift = 0.0;
+        self.rebuilds += 1;
+    }
+
+    /// Calls `f(j)` for every fluid particle within one cell of `p` (a superset of those within
+    /// the support, valid between rebuilds).
+    #[inline]
+    pub fn for_each_fluid_near(&self, p: DVec2, mut f: impl FnMut(usize)) {
+        self.grid
+            .for_each_neighbour_range(&self.fluid_cells, p, |range| range.for_each(&mut f));
+    }
+
+    /// Calls `f(w)` for every wall particle within one cell of `p`.
+    #[inline]
+    pub fn for_each_wall_near(&self, p: DVec2, mut f: impl FnMut(usize)) {
+        self.grid
+            .for_each_neighbour_range(&self.wall_cells, p, |range| {
+                for &w in &self.wall_order[range] {
+                    f(w as usize);
+                }
+            });
+    }
+
+    pub fn save(&self) -> NeighbourState {
+        let (grid_lo, grid_hi) = self.grid.bounds();
+        NeighbourState {
+            grid_lo,
+            grid_hi,
+            fluid_cells: self.fluid_cells.clone(),
+            drift: self.drift,
+        }
+    }
+
+    /// Takes up a saved grid and cell ranges for fluid arrays in the order they were saved in,
+    /// then rebuilds the lists from the current positions: every pair that comes within the
+    /// support before the next rebuild was within the list radius at the last one, so the lists
+    /// hold the same pairs in the same order as the saved run's.
+    pub fn restore(
+        &mut self,
+        s: NeighbourState,
+        fluid: &[DVec2],
+        walls: &[DVec2],
+    ) -> Result<(), String> {
+        let grid = CellGrid::new(s.grid_lo, s.grid_hi, self.list_radius());
+        let consistent = s.fluid_cells.len() == grid.cell_count() + 2
+            && s.fluid_cells.last() == Some(&(fluid.len() as u32))
+            && s.fluid_cells.windows(2).all(|w| w[0] <= w[1])
+            && s.drift.is_finite();
+        if !consistent {
+            return Err("the checkpoint's neighbour grid does not match its particles".into());
+        }
+        self.grid = grid;
+        self.fluid_cells = s.fluid_cells;
+        let drift = s.drift;
+        self.build_lists(fluid, walls);
+        self.drift = drift;
+        Ok(())
+    }
+
+    pub fn heap_bytes(&self) -> usize {
+        vec_bytes(&self.fluid_cells)
+            + vec_bytes(&self.wall_cells)
+            + vec_bytes(&self.wall_order)
+            + self.fluid_lists.heap_bytes()
+            + self.wall_lists.heap_bytes()
+            + vec_bytes(&self.keys)
+            + vec_bytes(&self.order)
+    }
 }
 
 #[cfg(test)]
@@ -147,44 +593,127 @@ mod tests {
         (0..n).map(|_| DVec2::new(next(), next() * 0.5)).collect()
     }
 
+    fn brute(pos: &[DVec2], p: DVec2, radius: f64, skip: usize) -> Vec<u32> {
+        (0..pos.len())
+            .filter(|&j| j != skip && (pos[j] - p).length() < radius)
+            .map(|j| j as u32)
+            .collect()
+    }
+
+    /// A neighbourhood over `fluid` (sorted in place) and `walls`, with lists built.
+    fn built(support: f64, skin: f64, fluid: &mut [DVec2], walls: &[DVec2]) -> Neighbourhood {
+        let mut nb = Neighbourhood::new(support, skin);
+        let order = nb.sort(fluid).to_vec();
+        permute(fluid, &order, &mut Vec::new());
+        nb.build_lists(fluid, walls);
+        nb
+    }
+
     #[test]
-    fn finds_exactly_the_brute_force_neighbours() {
-        let radius = 0.07;
-        let mut pos = points(800);
-        // A few particles outside the grid box must still find their neighbours.
-        pos.push(DVec2::new(1.3, 0.2));
-        pos.push(DVec2::new(1.33, 0.21));
-        let grid = CellGrid::new(DVec2::ZERO, DVec2::new(1.0, 0.5), radius);
-        let mut cells = CellStarts::default();
-        let mut sorter = CellSorter::default();
-        sorter.sort(&grid, &pos, &mut cells);
-        let mut scratch = Vec::new();
-        permute(&mut pos, &sorter.order, &mut scratch);
-        for (i, &p) in pos.iter().enumerate() {
-            let mut found = Vec::new();
-            grid.for_each_neighbour_range(&cells, p, |range| {
-                found.extend(range.filter(|&j| (pos[j] - p).length() < radius));
-            });
-            found.sort();
-            let brute: Vec<usize> = (0..pos.len())
-                .filter(|&j| (pos[j] - p).length() < radius)
-                .collect();
-            assert_eq!(found, brute, "particle {i}");
+    fn lists_hold_exactly_the_brute_force_neighbours_in_ascending_order() {
+        let (support, skin) = (0.06, 0.01);
+        let mut fluid = points(800);
+        let walls: Vec<DVec2> = (0..200)
+            .map(|k| DVec2::new(k as f64 * 0.005, -0.01))
+            .collect();
+        let nb = built(support, skin, &mut fluid, &walls);
+        let radius = support + skin;
+        let mut out = vec![(Vec::new(), Vec::new()); fluid.len()];
+        nb.fluid_lists
+            .par_map(&mut out, |_, f, w| (f.to_vec(), w.to_vec()));
+        assert_eq!(nb.fluid_lists.wide_blocks(), 0);
+        for (i, (f, w)) in out.iter().enumerate() {
+            assert_eq!(*f, brute(&fluid, fluid[i], radius, i), "fluid of {i}");
+            assert_eq!(
+                *w,
+                brute(&walls, fluid[i], radius, usize::MAX),
+                "walls of {i}"
+            );
         }
+        let mut out = vec![Vec::new(); walls.len()];
+        nb.wall_lists.par_map(&mut out, |_, f, _| f.to_vec());
+        for (w, f) in out.iter().enumerate() {
+            assert_eq!(*f, brute(&fluid, walls[w], radius, usize::MAX), "wall {w}");
+        }
+    }
+
+    #[test]
+    fn the_skin_keeps_lists_complete_until_they_are_stale() {
+        let (support, skin) = (0.05, 0.01);
+        let mut fluid = points(600);
+        let nb0 = built(support, skin, &mut fluid, &[]);
+        let mut nb = nb0.clone();
+        // Move every particle by just under half the skin, in varied directions.
+        let step = 0.5 * skin * 0.999;
+        let moved: Vec<DVec2> = fluid
+            .iter()
+            .enumerate()
+            .map(|(i, &p)| p + step * DVec2::from_angle(i as f64 * 2.4))
+            .collect();
+        nb.moved(step);
+        assert!(!nb.is_stale());
+        let mut out = vec![Vec::new(); fluid.len()];
+        nb.fluid_lists.par_map(&mut out, |_, f, _| f.to_vec());
+        for (i, list) in out.iter().enumerate() {
+            for j in brute(&moved, moved[i], support, i) {
+                assert!(list.contains(&j), "pair {i}-{j} lost");
+            }
+        }
+        nb.moved(0.002 * skin);
+        assert!(nb.is_stale());
     }
 
     #[test]
     fn sorted_particles_are_grouped_by_cell() {
         let mut pos = points(300);
-        let grid = CellGrid::new(DVec2::ZERO, DVec2::new(1.0, 0.5), 0.1);
-        let mut cells = CellStarts::default();
-        let mut sorter = CellSorter::default();
-        sorter.sort(&grid, &pos, &mut cells);
-        permute(&mut pos, &sorter.order, &mut Vec::new());
-        for c in 0..grid.cell_count() {
-            for p in &pos[cells.start[c] as usize..cells.start[c + 1] as usize] {
-                assert_eq!(grid.cell_of(*p), c);
+        let nb = built(0.1, 0.0, &mut pos, &[]);
+        for c in 0..nb.grid.cell_count() {
+            for p in &pos[nb.fluid_cells[c] as usize..nb.fluid_cells[c + 1] as usize] {
+                assert_eq!(nb.grid.cell_of(*p), c);
             }
         }
+    }
+
+    #[test]
+    fn counting_sort_is_stable() {
+        let keys = [2, 0, 2, 1, 0, 2];
+        let (mut starts, mut order) = (Vec::new(), Vec::new());
+        counting_sort(&keys, 3, &mut starts, &mut order);
+        assert_eq!(starts, [0, 2, 3, 6]);
+        assert_eq!(order, [1, 4, 3, 0, 2, 5]);
+    }
+
+    #[test]
+    fn a_restored_neighbourhood_lists_the_same_pairs() {
+        let (support, skin) = (0.05, 0.01);
+        let mut fluid = points(500);
+        let walls: Vec<DVec2> = (0..100).map(|k| DVec2::new(k as f64 * 0.01, 0.0)).collect();
+        let mut nb = built(support, skin, &mut fluid, &walls);
+        let moved: Vec<DVec2> = fluid.iter().map(|&p| p + DVec2::new(0.002, 0.0)).collect();
+        nb.moved(0.002);
+        let mut again = Neighbourhood::new(support, skin);
+        again.restore(nb.save(), &moved, &walls).unwrap();
+        assert_eq!(again.save(), nb.save());
+        let within = |lists: &NeighbourLists| {
+            let mut out = vec![(Vec::new(), Vec::new()); moved.len()];
+            lists.par_map(&mut out, |i, f, w| {
+                let near = |set: &[DVec2], l: Near<'_>| -> Vec<u32> {
+                    l.to_vec()
+                        .into_iter()
+                        .filter(|&j| (moved[i] - set[j as usize]).length() < support)
+                        .collect()
+                };
+                (near(&moved, f), near(&walls, w))
+            });
+            out
+        };
+        assert_eq!(within(&again.fluid_lists), within(&nb.fluid_lists));
+        let mut bad = nb.save();
+        bad.fluid_cells.pop();
+        assert!(
+            Neighbourhood::new(support, skin)
+                .restore(bad, &moved, &walls)
+                .is_err()
+        );
     }
 }

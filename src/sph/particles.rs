@@ -11,6 +11,9 @@ pub struct Fluid {
     pub rho: Vec<f64>,
     /// Pressure from the equation of state, refreshed before each force evaluation.
     pub p: Vec<f64>,
+    /// p/ρ², the pressure term of the momentum equation, refreshed with p (it is only read by
+    /// the force pass, so a re-sort does not carry it along).
+    pub p_term: Vec<f64>,
     /// Identity given at set-up, kept through the re-sorting by cell.
     pub id: Vec<u32>,
     pub mass: f64,
@@ -39,10 +42,17 @@ pub struct Rates {
 pub struct Walls {
     pub pos: Vec<DVec2>,
     pub mass: Vec<f64>,
-    pub p: Vec<f64>,
-    pub rho: Vec<f64>,
+    /// What the fluid around each wall particle implies, read together by the force loop.
+    pub state: Vec<WallState>,
+}
+
+/// A wall particle's extrapolated values.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WallState {
+    pub p: f64,
+    pub rho: f64,
     /// Velocity the fluid sees in viscous terms (no-slip: mirrored fluid velocity).
-    pub ghost_vel: Vec<DVec2>,
+    pub ghost_vel: DVec2,
 }
 
 impl Walls {

@@ -6,8 +6,8 @@ use super::effects::{
     ArtificialViscosity, DeltaSph, DensityTerm, LaminarViscosity, MomentumTerm, Pair, Tait,
 };
 use super::kernel::{CubicSpline, Kernel, WendlandC2};
-use super::neighbours::{CellGrid, CellStarts};
-use super::particles::{Fluid, Walls};
+pub use super::neighbours::{Near, Neighbourhood};
+use super::particles::{Fluid, WallState, Walls};
 use super::walls;
 use glam::DVec2;
 use rayon::prelude::*;
@@ -34,14 +34,6 @@ pub struct PairEffects {
     pub density_diffusion: Option<f64>,
     /// Walls also act through the viscous terms (no-slip); otherwise they are free-slip.
     pub no_slip: bool,
-}
-
-/// Where the particles are: the grid and each set's cell ranges.
-#[derive(Clone, Debug)]
-pub struct Neighbourhood {
-    pub grid: CellGrid,
-    pub fluid_cells: CellStarts,
-    pub wall_cells: CellStarts,
 }
 
 /// The two evaluations of a time step: forces (equation of state, wall extrapolation, momentum
@@ -183,8 +175,12 @@ where
         fluid
             .p
             .par_iter_mut()
+            .zip(fluid.p_term.par_iter_mut())
             .zip(fluid.rho.par_iter())
-            .for_each(|(p, &rho)| *p = eos.pressure(rho));
+            .for_each(|((p, p_term), &rho)| {
+                *p = eos.pressure(rho);
+                *p_term = *p / (rho * rho);
+            });
         walls::extrapolate(&self.kernel, self.support2, &eos, body, nb, fluid, walls);
     }
 
@@ -196,9 +192,9 @@ where
         walls: &Walls,
         acc: &mut [DVec2],
     ) {
-        acc.par_iter_mut()
-            .enumerate()
-            .for_each(|(i, a)| *a = body + self.acceleration(i, nb, fluid, walls));
+        nb.fluid_lists.par_map(acc, |i, near_fluid, near_walls| {
+            body + self.acceleration(i, near_fluid, near_walls, fluid, walls)
+        });
     }
 
     fn density_rate(
@@ -209,9 +205,9 @@ where
         walls: &Walls,
         drho: &mut [f64],
     ) {
-        drho.par_iter_mut()
-            .enumerate()
-            .for_each(|(i, d)| *d = self.density_change(i, body, nb, fluid, walls));
+        nb.fluid_lists.par_map(drho, |i, near_fluid, near_walls| {
+            self.density_change(i, near_fluid, near_walls, body, fluid, walls)
+        });
     }
 }
 
@@ -225,60 +221,69 @@ where
     /// Symmetric pressure force (paper eq. 7) plus the declared viscous terms; walls enter with
     /// their extrapolated pressure (Adami et al. 2012) and, if no-slip, their ghost velocity.
     #[inline(always)]
-    fn acceleration(&self, i: usize, nb: &Neighbourhood, fluid: &Fluid, walls: &Walls) -> DVec2 {
+    fn acceleration(
+        &self,
+        i: usize,
+        near_fluid: Near<'_>,
+        near_walls: Near<'_>,
+        fluid: &Fluid,
+        walls: &Walls,
+    ) -> DVec2 {
         let xi = fluid.pos[i];
         let vi = fluid.vel[i];
         let rho_i = fluid.rho[i];
-        let p_term_i = fluid.p[i] / (rho_i * rho_i);
+        let p_term_i = fluid.p_term[i];
         // A wall pushes but never pulls: fluid in tension (p < 0) must not be sucked into it.
         let p_term_i_wall = p_term_i.max(0.0);
         let m = fluid.mass;
         let mut acc = DVec2::ZERO;
-        nb.grid
-            .for_each_neighbour_range(&nb.fluid_cells, xi, |range| {
-                for j in range {
-                    let r = xi - fluid.pos[j];
-                    let r2 = r.length_squared();
-                    if r2 >= self.support2 || j == i {
-                        continue;
-                    }
-                    let grad = r * self.kernel.grad_factor(r2.sqrt());
-                    let rho_j = fluid.rho[j];
-                    acc -= m * (p_term_i + fluid.p[j] / (rho_j * rho_j)) * grad;
-                    acc += self.viscosity.acc(&Pair {
-                        r,
-                        r2,
-                        grad,
-                        v_ij: vi - fluid.vel[j],
-                        rho_i,
-                        rho_j,
-                        mass_j: m,
-                    });
-                }
+        near_fluid.for_each(|j| {
+            let r = xi - fluid.pos[j];
+            let r2 = r.length_squared();
+            if r2 >= self.support2 {
+                return;
+            }
+            let grad_factor = self.kernel.grad_factor(r2.sqrt());
+            let grad = r * grad_factor;
+            let rho_j = fluid.rho[j];
+            acc -= m * (p_term_i + fluid.p_term[j]) * grad;
+            acc += self.viscosity.acc(&Pair {
+                r,
+                r2,
+                grad,
+                grad_factor,
+                v_ij: vi - fluid.vel[j],
+                rho_i,
+                rho_j,
+                mass_j: m,
             });
-        nb.grid
-            .for_each_neighbour_range(&nb.wall_cells, xi, |range| {
-                for w in range {
-                    let r = xi - walls.pos[w];
-                    let r2 = r.length_squared();
-                    if r2 >= self.support2 {
-                        continue;
-                    }
-                    let grad = r * self.kernel.wall_grad_factor(r2.sqrt());
-                    let rho_w = walls.rho[w];
-                    let m_w = walls.mass[w];
-                    acc -= m_w * (p_term_i_wall + walls.p[w] / (rho_w * rho_w)) * grad;
-                    acc += self.wall_viscosity.acc(&Pair {
-                        r,
-                        r2,
-                        grad,
-                        v_ij: vi - walls.ghost_vel[w],
-                        rho_i,
-                        rho_j: rho_w,
-                        mass_j: m_w,
-                    });
-                }
+        });
+        near_walls.for_each(|w| {
+            let r = xi - walls.pos[w];
+            let r2 = r.length_squared();
+            if r2 >= self.support2 {
+                return;
+            }
+            let grad_factor = self.kernel.wall_grad_factor(r2.sqrt());
+            let grad = r * grad_factor;
+            let WallState {
+                p: p_w,
+                rho: rho_w,
+                ghost_vel,
+            } = walls.state[w];
+            let m_w = walls.mass[w];
+            acc -= m_w * (p_term_i_wall + p_w / (rho_w * rho_w)) * grad;
+            acc += self.wall_viscosity.acc(&Pair {
+                r,
+                r2,
+                grad,
+                grad_factor,
+                v_ij: vi - ghost_vel,
+                rho_i,
+                rho_j: rho_w,
+                mass_j: m_w,
             });
+        });
         acc
     }
 
@@ -288,8 +293,9 @@ where
     fn density_change(
         &self,
         i: usize,
+        near_fluid: Near<'_>,
+        near_walls: Near<'_>,
         body: DVec2,
-        nb: &Neighbourhood,
         fluid: &Fluid,
         walls: &Walls,
     ) -> f64 {
@@ -298,39 +304,34 @@ where
         let rho_i = fluid.rho[i];
         let m = fluid.mass;
         let mut drho = 0.0;
-        nb.grid
-            .for_each_neighbour_range(&nb.fluid_cells, xi, |range| {
-                for j in range {
-                    let r = xi - fluid.pos[j];
-                    let r2 = r.length_squared();
-                    if r2 >= self.support2 || j == i {
-                        continue;
-                    }
-                    let grad = r * self.kernel.grad_factor(r2.sqrt());
-                    let pair = Pair {
-                        r,
-                        r2,
-                        grad,
-                        v_ij: vi - fluid.vel[j],
-                        rho_i,
-                        rho_j: fluid.rho[j],
-                        mass_j: m,
-                    };
-                    drho += m * pair.v_ij.dot(grad) + self.diffusion.drho(&pair, body);
-                }
-            });
+        near_fluid.for_each(|j| {
+            let r = xi - fluid.pos[j];
+            let r2 = r.length_squared();
+            if r2 >= self.support2 {
+                return;
+            }
+            let grad_factor = self.kernel.grad_factor(r2.sqrt());
+            let grad = r * grad_factor;
+            let pair = Pair {
+                r,
+                r2,
+                grad,
+                grad_factor,
+                v_ij: vi - fluid.vel[j],
+                rho_i,
+                rho_j: fluid.rho[j],
+                mass_j: m,
+            };
+            drho += m * pair.v_ij.dot(grad) + self.diffusion.drho(&pair, body);
+        });
         let mut drho_wall = 0.0;
-        nb.grid
-            .for_each_neighbour_range(&nb.wall_cells, xi, |range| {
-                for w in range {
-                    let r = xi - walls.pos[w];
-                    let r2 = r.length_squared();
-                    if r2 < self.support2 {
-                        drho_wall +=
-                            walls.mass[w] * vi.dot(r * self.kernel.wall_grad_factor(r2.sqrt()));
-                    }
-                }
-            });
+        near_walls.for_each(|w| {
+            let r = xi - walls.pos[w];
+            let r2 = r.length_squared();
+            if r2 < self.support2 {
+                drho_wall += walls.mass[w] * vi.dot(r * self.kernel.wall_grad_factor(r2.sqrt()));
+            }
+        });
         // Water leaving a wall lets air in; it does not stretch. So moving away from a wall may
         // relax a compression but not expand the fluid below ρ0, the density-side twin of the
         // wall that pushes but never pulls (else a bouncing droplet ends in -30% "tension").

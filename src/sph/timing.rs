@@ -8,9 +8,9 @@ use std::time::Instant;
 /// The parts of a time step, in the order they first run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Phase {
-    /// Neighbour search: counting sort of the fluid by cell and the permutation of its fields
-    /// (twice per step).
-    Sort,
+    /// Neighbour search: when particles have moved more than half the lists' skin, the counting
+    /// sort of the fluid by cell, the permutation of its fields and the rebuild of the lists.
+    Neighbours,
     /// Equation of state for every fluid particle and the Adami extrapolation of wall pressure
     /// (and ghost velocity): the first half of the force pass.
     WallPressure,
@@ -27,7 +27,7 @@ pub enum Phase {
 impl Phase {
     pub const COUNT: usize = 6;
     pub const ALL: [Phase; Phase::COUNT] = [
-        Phase::Sort,
+        Phase::Neighbours,
         Phase::WallPressure,
         Phase::Forces,
         Phase::DensityRate,
@@ -38,7 +38,7 @@ impl Phase {
     /// Name used in bench.json and the bench table.
     pub fn name(self) -> &'static str {
         match self {
-            Phase::Sort => "sort",
+            Phase::Neighbours => "neighbours",
             Phase::WallPressure => "wall_pressure",
             Phase::Forces => "forces",
             Phase::DensityRate => "density_rate",

@@ -5,10 +5,9 @@
 
 use super::effects::Tait;
 use super::kernel::Kernel;
-use super::particles::{Fluid, Walls};
+use super::particles::{Fluid, WallState, Walls};
 use super::scheme::Neighbourhood;
 use glam::DVec2;
-use rayon::prelude::*;
 
 /// p_w = (Σ_f p_f W_wf + (g − a_w)·Σ_f ρ_f r_wf W_wf) / Σ_f W_wf (Adami eq. 27), with the walls at
 /// rest in the tank frame (a_w = 0; the frame's acceleration is part of `body`).
@@ -23,44 +22,37 @@ pub fn extrapolate<K: Kernel>(
     fluid: &Fluid,
     walls: &mut Walls,
 ) {
-    let Walls {
-        pos,
-        p,
-        rho,
-        ghost_vel,
-        ..
-    } = walls;
-    pos.par_iter()
-        .zip(p.par_iter_mut())
-        .zip(rho.par_iter_mut())
-        .zip(ghost_vel.par_iter_mut())
-        .for_each(|(((&xw, pw), rhow), vw)| {
-            let mut sum_w = 0.0;
-            let mut sum_pw = 0.0;
-            let mut sum_rho_r = DVec2::ZERO;
-            let mut sum_v = DVec2::ZERO;
-            nb.grid
-                .for_each_neighbour_range(&nb.fluid_cells, xw, |range| {
-                    for f in range {
-                        let r = xw - fluid.pos[f];
-                        let r2 = r.length_squared();
-                        if r2 < support2 {
-                            let w = kernel.w(r2.sqrt());
-                            sum_w += w;
-                            sum_pw += fluid.p[f] * w;
-                            sum_rho_r += fluid.rho[f] * w * r;
-                            sum_v += fluid.vel[f] * w;
-                        }
-                    }
-                });
-            if sum_w > 0.0 {
-                *pw = ((sum_pw + body.dot(sum_rho_r)) / sum_w).max(0.0);
-                *rhow = eos.density(*pw);
-                *vw = -sum_v / sum_w;
-            } else {
-                *pw = 0.0;
-                *rhow = eos.rho0;
-                *vw = DVec2::ZERO;
+    let Walls { pos, state, .. } = walls;
+    nb.wall_lists.par_map(state, |w, near_fluid, _| {
+        let xw = pos[w];
+        let mut sum_w = 0.0;
+        let mut sum_pw = 0.0;
+        let mut sum_rho_r = DVec2::ZERO;
+        let mut sum_v = DVec2::ZERO;
+        near_fluid.for_each(|f| {
+            let r = xw - fluid.pos[f];
+            let r2 = r.length_squared();
+            if r2 < support2 {
+                let w = kernel.w(r2.sqrt());
+                sum_w += w;
+                sum_pw += fluid.p[f] * w;
+                sum_rho_r += fluid.rho[f] * w * r;
+                sum_v += fluid.vel[f] * w;
             }
         });
+        if sum_w > 0.0 {
+            let p = ((sum_pw + body.dot(sum_rho_r)) / sum_w).max(0.0);
+            WallState {
+                p,
+                rho: eos.density(p),
+                ghost_vel: -sum_v / sum_w,
+            }
+        } else {
+            WallState {
+                p: 0.0,
+                rho: eos.rho0,
+                ghost_vel: DVec2::ZERO,
+            }
+        }
+    });
 }

@@ -29,6 +29,7 @@ impl DensityTerm for DeltaSph {
     fn drho(&self, p: &Pair, body: DVec2) -> f64 {
         // ρ_j − ρ_i minus its hydrostatic value (ρ0/c0²) g·(r_j − r_i) = −(ρ0/c0²) g·r_ij.
         let dynamic = p.rho_j - p.rho_i + self.rho0_over_c02 * body.dot(p.r);
-        self.two_delta_h_c0 * dynamic * (-p.r.dot(p.grad)) / p.r2 * (p.mass_j / p.rho_j)
+        // (r_ji·∇_i W_ij) / |r_ij|² = −grad_factor: no division needed.
+        self.two_delta_h_c0 * dynamic * (-p.grad_factor) * (p.mass_j / p.rho_j)
     }
 }

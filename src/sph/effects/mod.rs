@@ -24,6 +24,8 @@ pub struct Pair {
     pub r2: f64,
     /// ∇_i W_ij
     pub grad: DVec2,
+    /// W'(r)/r: ∇_i W_ij = r · grad_factor
+    pub grad_factor: f64,
     /// v_i − v_j (for a wall: its ghost velocity)
     pub v_ij: DVec2,
     pub rho_i: f64,

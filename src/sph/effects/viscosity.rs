@@ -24,13 +24,11 @@ impl ArtificialViscosity {
 impl MomentumTerm for ArtificialViscosity {
     #[inline(always)]
     fn acc(&self, p: &Pair) -> DVec2 {
-        let vr = p.v_ij.dot(p.r);
-        if vr < 0.0 {
-            let pi = -self.alpha_c0_h * vr / ((p.r2 + self.eps2) * 0.5 * (p.rho_i + p.rho_j));
-            -p.mass_j * pi * p.grad
-        } else {
-            DVec2::ZERO
-        }
+        // Receding pairs (v·r ≥ 0) contribute an exact zero: min instead of a branch, which
+        // the processor would mispredict for about half the pairs.
+        let vr = p.v_ij.dot(p.r).min(0.0);
+        let pi = -self.alpha_c0_h * vr / ((p.r2 + self.eps2) * 0.5 * (p.rho_i + p.rho_j));
+        -p.mass_j * pi * p.grad
     }
 }
 
