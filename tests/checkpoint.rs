@@ -159,7 +159,7 @@ fn resume_refuses_a_changed_case_and_a_missing_checkpoint() {
         "--out",
         s(&out),
     ]));
-    std::fs::write(&case, text.replace("cfl = 0.25", "cfl = 0.2")).unwrap();
+    std::fs::write(&case, text.replace("cfl = 0.5", "cfl = 0.4")).unwrap();
     let refused = sphlab(&["resume", s(&out), "--until", "0.1"]);
     let err = String::from_utf8_lossy(&refused.stderr);
     assert_eq!(refused.status.code(), Some(2), "{err}");
