@@ -12,8 +12,9 @@ use crate::sph::{DensityExtreme, RunStats};
 use glam::DVec2;
 
 const MAGIC: &[u8; 8] = b"SPHLABCK";
-/// 2: the neighbour grid and the fluid's cell ranges (sphlab with neighbour lists).
-const VERSION: u32 = 2;
+/// 2: the neighbour grid and the fluid's cell ranges (sphlab with neighbour lists);
+/// 3: and the count of list rebuilds.
+const VERSION: u32 = 3;
 /// File name of a run's checkpoint inside its output folder.
 pub const FILE: &str = "checkpoint.bin";
 
@@ -101,6 +102,7 @@ impl Checkpoint {
             w.f64(v);
         }
         w.u32s(&nb.fluid_cells);
+        w.u64(nb.rebuilds);
         let h = &self.health;
         for v in [h.energy_start, h.work, h.dt_start] {
             w.f64(v);
@@ -151,6 +153,7 @@ impl Checkpoint {
             grid_hi: DVec2::new(r.f64()?, r.f64()?),
             drift: r.f64()?,
             fluid_cells: r.u32s()?,
+            rebuilds: r.u64()?,
         };
         let health = HealthState {
             energy_start: r.f64()?,
@@ -344,6 +347,7 @@ mod tests {
                     grid_hi: DVec2::new(0.5, 0.4),
                     fluid_cells: vec![0, 0, 1, 2, 2],
                     drift: 1e-4,
+                    rebuilds: 17,
                 },
             },
             health: HealthState {

@@ -46,6 +46,9 @@ pub struct RunSummary {
     pub fluid_particles: usize,
     pub wall_particles: usize,
     pub steps: u64,
+    /// Neighbour-list rebuilds (see src/sph/neighbours.rs), the one at set-up included.
+    #[serde(default)]
+    pub neighbour_rebuilds: u64,
     pub wall_seconds: f64,
     /// CPU time the process spent during the run, all threads together (Linux; None
     /// elsewhere; the last leg only for a resumed run). On a shared machine a run that waits
@@ -419,6 +422,7 @@ impl<'c> Runner<'c> {
             fluid_particles: sim.fluid.len(),
             wall_particles: sim.walls.len(),
             steps: sim.steps,
+            neighbour_rebuilds: sim.neighbourhood().rebuilds(),
             wall_seconds,
             cpu_seconds,
             sim_seconds: sim.t,

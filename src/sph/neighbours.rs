@@ -159,6 +159,9 @@ struct ListBlock {
     is_wide: bool,
 }
 
+/// Longest run of neighbours a loop stages at once (see [`Near::indices`]): a list is ~20-30.
+pub const CHUNK: usize = 32;
+
 /// One particle's neighbours in one set.
 #[derive(Clone, Copy, Debug)]
 pub enum Near<'a> {
@@ -180,6 +183,25 @@ impl Near<'_> {
             Near::Indices(indices) => {
                 for &j in indices {
                     f(j as usize);
+                }
+            }
+        }
+    }
+
+    /// Writes the neighbours from position `start` on into `out` (as many as it holds): for
+    /// loops that gather a run of neighbours' data first and then compute on it in lockstep.
+    /// A plain loop, not a closure, so that it compiles with its caller's target features.
+    #[inline(always)]
+    pub fn indices(&self, start: usize, out: &mut [usize]) {
+        match *self {
+            Near::Offsets(base, offsets) => {
+                for (o, &d) in out.iter_mut().zip(&offsets[start..]) {
+                    *o = base + d as usize;
+                }
+            }
+            Near::Indices(indices) => {
+                for (o, &j) in out.iter_mut().zip(&indices[start..]) {
+                    *o = j as usize;
                 }
             }
         }
@@ -306,17 +328,30 @@ impl NeighbourLists {
         out: &mut [T],
         f: impl Fn(usize, Near<'_>, Near<'_>) -> T + Sync,
     ) {
+        self.par_map_with::<T, ()>(out, |_, i, near_fluid, near_walls| {
+            f(i, near_fluid, near_walls)
+        });
+    }
+
+    /// [`NeighbourLists::par_map`] with a scratch value made once per block (of 128 particles)
+    /// and handed to every call of the block, for loops that stage data in local buffers.
+    pub fn par_map_with<T: Send, S: Default>(
+        &self,
+        out: &mut [T],
+        f: impl Fn(&mut S, usize, Near<'_>, Near<'_>) -> T + Sync,
+    ) {
         debug_assert_eq!(self.blocks.len(), out.len().div_ceil(BLOCK));
         self.blocks
             .par_iter()
             .zip(out.par_chunks_mut(BLOCK))
             .enumerate()
             .for_each(|(b, (block, out))| {
+                let mut scratch = S::default();
                 let mut begin = 0;
                 for (k, (o, &(fluid_end, end))) in out.iter_mut().zip(&block.ends).enumerate() {
                     let (fluid_end, end) = (fluid_end as usize, end as usize);
                     let (near_fluid, near_walls) = block.lists(begin, fluid_end, end);
-                    *o = f(b * BLOCK + k, near_fluid, near_walls);
+                    *o = f(&mut scratch, b * BLOCK + k, near_fluid, near_walls);
                     begin = end;
                 }
             });
@@ -354,6 +389,8 @@ pub struct NeighbourState {
     pub grid_hi: DVec2,
     pub fluid_cells: Vec<u32>,
     pub drift: f64,
+    /// Rebuilds so far, so that a resumed run reports the whole run's.
+    pub rebuilds: u64,
 }
 
 /// The grid, the cell ranges of fluid and walls, and the neighbour lists.
@@ -477,11 +514,17 @@ impl Neighbourhood {
         let fluid_within = |x: DVec2, skip: usize, out: &mut Vec<u32>| {
             this.grid
                 .for_each_neighbour_range(&this.fluid_cells, x, |range| {
-                    out.extend(
-                        range
-                            .filter(|&j| j != skip && (x - fluid[j]).length_squared() < r2)
-                            .map(|j| j as u32),
-                    );
+                    // Branch-free: write every candidate, keep it by advancing the end only if
+                    // it is within the radius (about a third are not, unpredictably).
+                    let start = out.len();
+                    out.resize(start + range.len(), 0);
+                    let mut kept = start;
+                    for j in range {
+                        out[kept] = j as u32;
+                        let near = j != skip && (x - fluid[j]).length_squared() < r2;
+                        kept += usize::from(near);
+                    }
+                    out.truncate(kept);
                 });
         };
         fluid_lists.build(
@@ -537,6 +580,7 @@ impl Neighbourhood {
             grid_hi,
             fluid_cells: self.fluid_cells.clone(),
             drift: self.drift,
+            rebuilds: self.rebuilds,
         }
     }
 
@@ -563,6 +607,7 @@ impl Neighbourhood {
         let drift = s.drift;
         self.build_lists(fluid, walls);
         self.drift = drift;
+        self.rebuilds = s.rebuilds;
         Ok(())
     }
 

@@ -6,6 +6,7 @@ use super::effects::{
     ArtificialViscosity, DeltaSph, DensityTerm, LaminarViscosity, MomentumTerm, Pair, Tait,
 };
 use super::kernel::{CubicSpline, Kernel, WendlandC2};
+use super::neighbours::CHUNK;
 pub use super::neighbours::{Near, Neighbourhood};
 use super::particles::{Fluid, WallState, Walls};
 use super::walls;
@@ -192,9 +193,10 @@ where
         walls: &Walls,
         acc: &mut [DVec2],
     ) {
-        nb.fluid_lists.par_map(acc, |i, near_fluid, near_walls| {
-            body + self.acceleration(i, near_fluid, near_walls, fluid, walls)
-        });
+        nb.fluid_lists
+            .par_map_with(acc, |run: &mut Run, i, near_fluid, near_walls| {
+                body + self.acceleration(run, i, near_fluid, near_walls, fluid, walls)
+            });
     }
 
     fn density_rate(
@@ -205,9 +207,10 @@ where
         walls: &Walls,
         drho: &mut [f64],
     ) {
-        nb.fluid_lists.par_map(drho, |i, near_fluid, near_walls| {
-            self.density_change(i, near_fluid, near_walls, body, fluid, walls)
-        });
+        nb.fluid_lists
+            .par_map_with(drho, |run: &mut Run, i, near_fluid, near_walls| {
+                self.density_change(run, i, near_fluid, near_walls, body, fluid, walls)
+            });
     }
 }
 
@@ -223,6 +226,7 @@ where
     #[inline(always)]
     fn acceleration(
         &self,
+        buf: &mut Run,
         i: usize,
         near_fluid: Near<'_>,
         near_walls: Near<'_>,
@@ -237,27 +241,43 @@ where
         let p_term_i_wall = p_term_i.max(0.0);
         let m = fluid.mass;
         let mut acc = DVec2::ZERO;
-        near_fluid.for_each(|j| {
-            let r = xi - fluid.pos[j];
-            let r2 = r.length_squared();
-            if r2 >= self.support2 {
-                return;
+        // Gather a run of neighbours, compute every pair's term in lockstep (no branch, so the
+        // compiler vectorises it: pairs beyond the support get a zero kernel gradient and add
+        // exact zeros), then sum in list order, so that the result does not depend on how the
+        // loop was vectorised.
+        let Run {
+            g,
+            indices,
+            vec_terms: term,
+            ..
+        } = buf;
+        let mut start = 0;
+        while start < near_fluid.len() {
+            let n = (near_fluid.len() - start).min(CHUNK);
+            near_fluid.indices(start, &mut indices[..n]);
+            start += n;
+            g.gather(&indices[..n], xi, vi, fluid);
+            g.gather_pressure(&indices[..n], fluid);
+            for (k, term) in term[..n].iter_mut().enumerate() {
+                let r = DVec2::new(g.rx[k], g.ry[k]);
+                let r2 = r.length_squared();
+                let grad_factor = self.kernel.grad_factor(r2.sqrt());
+                let grad = r * grad_factor;
+                *term = self.viscosity.acc(&Pair {
+                    r,
+                    r2,
+                    grad,
+                    grad_factor,
+                    v_ij: DVec2::new(g.vx[k], g.vy[k]),
+                    rho_i,
+                    rho_j: g.rho[k],
+                    mass_j: m,
+                }) - m * (p_term_i + g.p_term[k]) * grad;
             }
-            let grad_factor = self.kernel.grad_factor(r2.sqrt());
-            let grad = r * grad_factor;
-            let rho_j = fluid.rho[j];
-            acc -= m * (p_term_i + fluid.p_term[j]) * grad;
-            acc += self.viscosity.acc(&Pair {
-                r,
-                r2,
-                grad,
-                grad_factor,
-                v_ij: vi - fluid.vel[j],
-                rho_i,
-                rho_j,
-                mass_j: m,
-            });
-        });
+            for t in &term[..n] {
+                acc += *t;
+            }
+        }
         near_walls.for_each(|w| {
             let r = xi - walls.pos[w];
             let r2 = r.length_squared();
@@ -290,8 +310,10 @@ where
     /// Continuity equation (paper eq. 8; with ∇ taken at particle i the sum carries a + sign)
     /// plus the declared density diffusion. Walls are at rest in the tank frame.
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)] // the loop's inputs, kept apart for the hot path
     fn density_change(
         &self,
+        buf: &mut Run,
         i: usize,
         near_fluid: Near<'_>,
         near_walls: Near<'_>,
@@ -304,26 +326,40 @@ where
         let rho_i = fluid.rho[i];
         let m = fluid.mass;
         let mut drho = 0.0;
-        near_fluid.for_each(|j| {
-            let r = xi - fluid.pos[j];
-            let r2 = r.length_squared();
-            if r2 >= self.support2 {
-                return;
+        // As in `acceleration`: gather, compute in lockstep, sum in list order.
+        let Run {
+            g,
+            indices,
+            scalar_terms: term,
+            ..
+        } = buf;
+        let mut start = 0;
+        while start < near_fluid.len() {
+            let n = (near_fluid.len() - start).min(CHUNK);
+            near_fluid.indices(start, &mut indices[..n]);
+            start += n;
+            g.gather(&indices[..n], xi, vi, fluid);
+            for (k, term) in term[..n].iter_mut().enumerate() {
+                let r = DVec2::new(g.rx[k], g.ry[k]);
+                let r2 = r.length_squared();
+                let grad_factor = self.kernel.grad_factor(r2.sqrt());
+                let grad = r * grad_factor;
+                let pair = Pair {
+                    r,
+                    r2,
+                    grad,
+                    grad_factor,
+                    v_ij: DVec2::new(g.vx[k], g.vy[k]),
+                    rho_i,
+                    rho_j: g.rho[k],
+                    mass_j: m,
+                };
+                *term = m * pair.v_ij.dot(grad) + self.diffusion.drho(&pair, body);
             }
-            let grad_factor = self.kernel.grad_factor(r2.sqrt());
-            let grad = r * grad_factor;
-            let pair = Pair {
-                r,
-                r2,
-                grad,
-                grad_factor,
-                v_ij: vi - fluid.vel[j],
-                rho_i,
-                rho_j: fluid.rho[j],
-                mass_j: m,
-            };
-            drho += m * pair.v_ij.dot(grad) + self.diffusion.drho(&pair, body);
-        });
+            for t in &term[..n] {
+                drho += *t;
+            }
+        }
         let mut drho_wall = 0.0;
         near_walls.for_each(|w| {
             let r = xi - walls.pos[w];
@@ -339,5 +375,62 @@ where
             drho_wall = drho_wall.max(0.0);
         }
         drho + drho_wall
+    }
+}
+
+/// Local buffers of the two loops, made once per block of particles (zeroing them per particle
+/// cost more than the arithmetic they serve).
+#[derive(Default)]
+struct Run {
+    g: Gathered,
+    indices: [usize; CHUNK],
+    vec_terms: [DVec2; CHUNK],
+    scalar_terms: [f64; CHUNK],
+}
+
+/// A run of fluid neighbours of particle i, laid out for lockstep arithmetic: r_ij, v_ij, ρ_j, p_j/ρ_j².
+struct Gathered {
+    rx: [f64; CHUNK],
+    ry: [f64; CHUNK],
+    vx: [f64; CHUNK],
+    vy: [f64; CHUNK],
+    rho: [f64; CHUNK],
+    p_term: [f64; CHUNK],
+}
+
+impl Default for Gathered {
+    #[inline(always)]
+    fn default() -> Self {
+        Self {
+            rx: [0.0; CHUNK],
+            ry: [0.0; CHUNK],
+            vx: [0.0; CHUNK],
+            vy: [0.0; CHUNK],
+            rho: [0.0; CHUNK],
+            p_term: [0.0; CHUNK],
+        }
+    }
+}
+
+impl Gathered {
+    #[inline(always)]
+    fn gather(&mut self, run: &[usize], xi: DVec2, vi: DVec2, fluid: &Fluid) {
+        for (k, &j) in run.iter().enumerate() {
+            let r = xi - fluid.pos[j];
+            let v = vi - fluid.vel[j];
+            self.rx[k] = r.x;
+            self.ry[k] = r.y;
+            self.vx[k] = v.x;
+            self.vy[k] = v.y;
+            self.rho[k] = fluid.rho[j];
+        }
+    }
+
+    /// p_j/ρ_j² too, for the momentum equation (the continuity equation does not need it).
+    #[inline(always)]
+    fn gather_pressure(&mut self, run: &[usize], fluid: &Fluid) {
+        for (k, &j) in run.iter().enumerate() {
+            self.p_term[k] = fluid.p_term[j];
+        }
     }
 }

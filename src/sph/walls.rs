@@ -44,7 +44,8 @@ pub fn extrapolate<K: Kernel>(
             let p = ((sum_pw + body.dot(sum_rho_r)) / sum_w).max(0.0);
             WallState {
                 p,
-                rho: eos.density(p),
+                // Most wall particles see no compression (p clipped to 0): skip the powf.
+                rho: if p > 0.0 { eos.density(p) } else { eos.rho0 },
                 ghost_vel: -sum_v / sum_w,
             }
         } else {
