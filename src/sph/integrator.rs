@@ -251,23 +251,25 @@ impl Simulation {
         clock.start();
         let dt = self.dt;
         let half = 0.5 * dt;
-        self.drift_half(half, true);
+        self.drift_half(half);
         self.nb.moved(half * self.max_speed);
         clock.lap(Phase::Integrate);
         self.ensure_neighbours();
         clock.lap(Phase::Neighbours);
         self.t += half;
         self.forces_with(clock);
-        let Fluid { vel, .. } = &mut self.fluid;
-        let max_v2 = vel
+        // Kick and second half drift in one pass, measuring |v|² and |a|² for the next dt.
+        let Fluid { pos, vel, .. } = &mut self.fluid;
+        let (max_v2, max_a2) = pos
             .par_iter_mut()
+            .zip(vel.par_iter_mut())
             .zip(self.rates.acc.par_iter())
-            .map(|(v, a)| {
+            .map(|((x, v), a)| {
                 *v += dt * *a;
-                v.length_squared()
+                *x += half * *v;
+                (v.length_squared(), a.length_squared())
             })
-            .reduce(|| 0.0, f64::max);
-        self.drift_half(half, false);
+            .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
         self.nb.moved(half * max_v2.sqrt());
         self.t += half;
         clock.lap(Phase::Integrate);
@@ -275,13 +277,21 @@ impl Simulation {
         clock.lap(Phase::Neighbours);
         self.density_rate();
         clock.lap(Phase::DensityRate);
-        let Fluid { rho, .. } = &mut self.fluid;
-        rho.par_iter_mut()
+        let rho0 = self.config.eos.rho0;
+        let worst = self
+            .fluid
+            .rho
+            .par_iter_mut()
             .zip(self.rates.drho.par_iter())
-            .for_each(|(r, d)| *r += half * *d);
+            .enumerate()
+            .map(|(i, (r, d))| {
+                *r += half * *d;
+                ((*r / rho0 - 1.0).abs(), i)
+            })
+            .reduce(|| (0.0, 0), worse_density);
         self.steps += 1;
         clock.lap(Phase::Integrate);
-        self.finish_step();
+        self.choose_dt(max_v2, max_a2, worst);
         clock.lap(Phase::TimeStep);
     }
 
@@ -304,17 +314,16 @@ impl Simulation {
         ControlFlow::Continue(())
     }
 
-    /// x ← x + dt/2 v, and, if `density`, ρ ← ρ + dt/2 ρ̇.
-    fn drift_half(&mut self, half: f64, density: bool) {
+    /// x ← x + dt/2 v and ρ ← ρ + dt/2 ρ̇, in one pass.
+    fn drift_half(&mut self, half: f64) {
         let Fluid { pos, vel, rho, .. } = &mut self.fluid;
         pos.par_iter_mut()
-            .zip(vel.par_iter())
-            .for_each(|(x, v)| *x += half * *v);
-        if density {
-            rho.par_iter_mut()
-                .zip(self.rates.drho.par_iter())
-                .for_each(|(r, d)| *r += half * *d);
-        }
+            .zip(rho.par_iter_mut())
+            .zip(vel.par_iter().zip(self.rates.drho.par_iter()))
+            .for_each(|((x, r), (v, d))| {
+                *x += half * *v;
+                *r += half * *d;
+            });
     }
 
     /// Rebuilds the neighbour lists if particles may have moved too far since the last build.
@@ -372,7 +381,7 @@ impl Simulation {
         );
     }
 
-    /// Chooses the next dt (Monaghan 1992 §10: acoustic and force limits) and updates statistics.
+    /// [`Simulation::choose_dt`] for a state that a step did not just measure (the first one).
     fn finish_step(&mut self) {
         let rho0 = self.config.eos.rho0;
         let max_v2 = self
@@ -387,23 +396,20 @@ impl Simulation {
             .par_iter()
             .map(|a| a.length_squared())
             .reduce(|| 0.0, f64::max);
-        // Largest |ρ/ρ0 − 1|, ties to the lower index so that the answer is thread-independent.
-        let (max_err, worst) = self
+        let worst = self
             .fluid
             .rho
             .par_iter()
             .enumerate()
             .map(|(i, &r)| ((r / rho0 - 1.0).abs(), i))
-            .reduce(
-                || (0.0, 0),
-                |a, b| {
-                    if b.0 > a.0 || (b.0 == a.0 && b.1 < a.1) {
-                        b
-                    } else {
-                        a
-                    }
-                },
-            );
+            .reduce(|| (0.0, 0), worse_density);
+        self.choose_dt(max_v2, max_a2, worst);
+    }
+
+    /// Chooses the next dt (Monaghan 1992 §10: acoustic and force limits) from the state's
+    /// largest |v|², |a|² and |ρ/ρ0 − 1| (with its particle), and updates the statistics.
+    fn choose_dt(&mut self, max_v2: f64, max_a2: f64, (max_err, worst): (f64, usize)) {
+        let rho0 = self.config.eos.rho0;
         let e = &self.config.effects;
         self.max_speed = max_v2.sqrt();
         let acoustic = self.config.cfl * e.h / (e.c0 + self.max_speed);
@@ -424,5 +430,15 @@ impl Simulation {
                 t: self.t,
             };
         }
+    }
+}
+
+/// The larger |ρ/ρ0 − 1| of two (value, particle) pairs, ties to the lower index so that the
+/// answer does not depend on how the reduction was split between threads.
+fn worse_density(a: (f64, usize), b: (f64, usize)) -> (f64, usize) {
+    if b.0 > a.0 || (b.0 == a.0 && b.1 < a.1) {
+        b
+    } else {
+        a
     }
 }
