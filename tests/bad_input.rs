@@ -108,7 +108,7 @@ fn non_positive_dx_is_rejected() {
 fn absurd_particle_count_and_cfl_are_rejected() {
     let p = edited_case("huge", |t| t.replace("dx = 0.00365", "dx = 0.00001"));
     assert_rejected(&p, "resolution.dx", "million particles");
-    let p = edited_case("cfl", |t| t.replace("cfl = 0.5", "cfl = 1.5"));
+    let p = edited_case("cfl", |t| t.replace("cfl = 0.6", "cfl = 1.5"));
     assert_rejected(&p, "time.cfl", "(0, 1]");
 }
 
