@@ -113,14 +113,7 @@ impl Simulation {
         let mut sf = Vec::new();
         permute(&mut walls.pos, &order, &mut sv);
         permute(&mut walls.mass, &order, &mut sf);
-        walls.state = vec![
-            WallState {
-                p: 0.0,
-                rho: config.eos.rho0,
-                ghost_vel: DVec2::ZERO,
-            };
-            walls.len()
-        ];
+        walls.state = vec![WallState::at_rest(config.eos.rho0); walls.len()];
         let n = fluid.len();
         fluid.p = vec![0.0; n];
         fluid.p_term = vec![0.0; n];

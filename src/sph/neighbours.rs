@@ -514,17 +514,27 @@ impl Neighbourhood {
         let fluid_within = |x: DVec2, skip: usize, out: &mut Vec<u32>| {
             this.grid
                 .for_each_neighbour_range(&this.fluid_cells, x, |range| {
-                    // Branch-free: write every candidate, keep it by advancing the end only if
-                    // it is within the radius (about a third are not, unpredictably).
-                    let start = out.len();
-                    out.resize(start + range.len(), 0);
-                    let mut kept = start;
-                    for j in range {
-                        out[kept] = j as u32;
-                        let near = j != skip && (x - fluid[j]).length_squared() < r2;
-                        kept += usize::from(near);
+                    // A row of cells is a contiguous range: test its distances in lockstep
+                    // (contiguous loads, vectorised), then keep the near ones without a branch
+                    // (about a third are not near, unpredictably): write each, advance if near.
+                    let mut start = range.start;
+                    while start < range.end {
+                        let n = (range.end - start).min(CHUNK);
+                        let mut near = [false; CHUNK];
+                        for (near, p) in near.iter_mut().zip(&fluid[start..start + n]) {
+                            *near = (x - *p).length_squared() < r2;
+                        }
+                        let len = out.len();
+                        out.resize(len + n, 0);
+                        let mut kept = len;
+                        for (k, &near) in near[..n].iter().enumerate() {
+                            let j = start + k;
+                            out[kept] = j as u32;
+                            kept += usize::from(near && j != skip);
+                        }
+                        out.truncate(kept);
+                        start += n;
                     }
-                    out.truncate(kept);
                 });
         };
         fluid_lists.build(

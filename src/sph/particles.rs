@@ -51,8 +51,22 @@ pub struct Walls {
 pub struct WallState {
     pub p: f64,
     pub rho: f64,
+    /// p/ρ², what the momentum equation reads.
+    pub p_term: f64,
     /// Velocity the fluid sees in viscous terms (no-slip: mirrored fluid velocity).
     pub ghost_vel: DVec2,
+}
+
+impl WallState {
+    /// No fluid near: no pressure, reference density, at rest.
+    pub fn at_rest(rho0: f64) -> Self {
+        Self {
+            p: 0.0,
+            rho: rho0,
+            p_term: 0.0,
+            ghost_vel: DVec2::ZERO,
+        }
+    }
 }
 
 impl Walls {

@@ -287,12 +287,13 @@ where
             let grad_factor = self.kernel.wall_grad_factor(r2.sqrt());
             let grad = r * grad_factor;
             let WallState {
-                p: p_w,
                 rho: rho_w,
+                p_term: p_term_w,
                 ghost_vel,
+                ..
             } = walls.state[w];
             let m_w = walls.mass[w];
-            acc -= m_w * (p_term_i_wall + p_w / (rho_w * rho_w)) * grad;
+            acc -= m_w * (p_term_i_wall + p_term_w) * grad;
             acc += self.wall_viscosity.acc(&Pair {
                 r,
                 r2,

@@ -42,18 +42,16 @@ pub fn extrapolate<K: Kernel>(
         });
         if sum_w > 0.0 {
             let p = ((sum_pw + body.dot(sum_rho_r)) / sum_w).max(0.0);
+            // Most wall particles see no compression (p clipped to 0): skip the powf.
+            let rho = if p > 0.0 { eos.density(p) } else { eos.rho0 };
             WallState {
                 p,
-                // Most wall particles see no compression (p clipped to 0): skip the powf.
-                rho: if p > 0.0 { eos.density(p) } else { eos.rho0 },
+                rho,
+                p_term: p / (rho * rho),
                 ghost_vel: -sum_v / sum_w,
             }
         } else {
-            WallState {
-                p: 0.0,
-                rho: eos.rho0,
-                ghost_vel: DVec2::ZERO,
-            }
+            WallState::at_rest(eos.rho0)
         }
     });
 }
