@@ -2,7 +2,7 @@
 # Side-by-side timing on this machine, in one session: SPlisHSPlasH (its PyPI wheel, WCSPH and
 # DFSPH) and `sphlab run` on the 2D Koshizuka & Oka dam break at the same spacing dx = L/N, to the
 # same time, on the same number of threads. Not part of CI: it installs a Python package and takes
-# several minutes (at N = 80 on 2 cores: SPlisHSPlasH WCSPH ~70-80 s, DFSPH ~14-16 s, sphlab ~40 s).
+# several minutes (at N = 80 on 2 cores: SPlisHSPlasH WCSPH ~70-80 s, DFSPH ~14-16 s, sphlab ~25 s).
 #
 # usage: bench/compare_splishsplash.sh [OUTDIR]        (default OUTDIR: out/compare_splishsplash)
 # env:   N=80 (dx = 0.146/N)  TEND=0.4  THREADS=2  METHODS="0 4" (0 = WCSPH, 4 = DFSPH, "" = none)
