@@ -228,12 +228,12 @@ pub struct TimeSpec {
     pub output_interval: f64,
 }
 
-/// For a case that does not say: 0.3, the smallest value the shipped cases use. How large a step
-/// a case can take depends on its violence (SPHinXsys runs this integrator, Zhang, Hu & Adams 2017,
-/// at 0.6): the shipped dam break, sloshing and still water declare 0.5, the dam break with an
-/// obstacle 0.3, each backed by the stability suite (tests/stability.rs).
+/// For a case that does not say: 0.25, the smallest value the shipped cases use. How large a
+/// step a case can take depends on its violence (SPHinXsys runs this integrator, Zhang, Hu & Adams
+/// 2017, at 0.6): the shipped dam break declares 0.6, sloshing and still water 0.5, the dam break
+/// with an obstacle 0.25, each backed by the stability suite (tests/stability.rs).
 fn default_cfl() -> f64 {
-    0.3
+    0.25
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
