@@ -15,6 +15,10 @@
 use glam::DVec2;
 use rayon::prelude::*;
 
+/// Most cells a grid has (64 MiB of cell starts): keeps a case with an absurd tank from
+/// overflowing the cell index or the memory.
+pub const MAX_CELLS: usize = 1 << 24;
+
 /// Uniform grid over a box; cells are at least `cell` wide.
 #[derive(Clone, Debug)]
 pub struct CellGrid {
@@ -26,11 +30,26 @@ pub struct CellGrid {
 }
 
 impl CellGrid {
-    /// A grid covering [lo, hi] with cells at least `cell` wide.
+    /// A grid covering [lo, hi] with cells at least `cell` wide, and at most [`MAX_CELLS`]
+    /// cells: for an absurdly large box the cells grow instead (slower, still correct).
     pub fn new(lo: DVec2, hi: DVec2, cell: f64) -> Self {
         let span = hi - lo;
-        let nx = ((span.x / cell).floor() as usize).max(1);
-        let ny = ((span.y / cell).floor() as usize).max(1);
+        let fit = |s: f64| {
+            let n = (s / cell).floor();
+            if n.is_finite() {
+                n.clamp(1.0, MAX_CELLS as f64) as usize
+            } else {
+                1
+            }
+        };
+        let (mut nx, mut ny) = (fit(span.x), fit(span.y));
+        while nx * ny > MAX_CELLS {
+            if nx >= ny {
+                nx = nx.div_ceil(2);
+            } else {
+                ny = ny.div_ceil(2);
+            }
+        }
         // Widen the cells so that nx·cell spans the box exactly; a cell never shrinks below `cell`.
         let cell = (span.x / nx as f64).max(span.y / ny as f64).max(cell);
         Self {
@@ -726,6 +745,25 @@ mod tests {
             for p in &pos[nb.fluid_cells[c] as usize..nb.fluid_cells[c + 1] as usize] {
                 assert_eq!(nb.grid.cell_of(*p), c);
             }
+        }
+    }
+
+    #[test]
+    fn absurd_boxes_get_a_bounded_grid_that_still_finds_neighbours() {
+        for hi in [
+            DVec2::new(1e300, 1.0),
+            DVec2::splat(1e300),
+            DVec2::splat(f64::INFINITY),
+        ] {
+            let grid = CellGrid::new(DVec2::ZERO, hi, 0.01);
+            assert!(grid.cell_count() <= MAX_CELLS);
+            let (a, b) = (DVec2::new(0.5, 0.5), DVec2::new(0.505, 0.5));
+            let keys = [grid.cell_of(a) as u32, grid.cell_of(b) as u32];
+            let (mut starts, mut order) = (Vec::new(), Vec::new());
+            counting_sort(&keys, grid.cell_count() + 1, &mut starts, &mut order);
+            let mut found = 0;
+            grid.for_each_neighbour_range(&starts, a, |r| found += r.len());
+            assert_eq!(found, 2, "box up to {hi}");
         }
     }
 
