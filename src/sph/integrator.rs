@@ -13,7 +13,7 @@
 //! Euler for sound waves and grow without bound.
 
 use super::effects::{BodyForce, Tait};
-use super::neighbours::{CellGrid, counting_sort, permute, vec_bytes};
+use super::neighbours::{CellGrid, permute, vec_bytes};
 use super::particles::{Fluid, Rates, WallState, Walls};
 use super::scheme::{self, Neighbourhood, PairEffects, Scheme};
 use super::timing::{Phase, PhaseTimes, StepClock};
@@ -106,9 +106,8 @@ impl Simulation {
         let support = 2.0 * config.effects.h;
         // Walls do not move in the tank frame: sort them by cell once, for locality.
         let grid = CellGrid::new(config.bounds.0, config.bounds.1, support);
-        let keys: Vec<u32> = walls.pos.iter().map(|&p| grid.cell_of(p) as u32).collect();
-        let (mut starts, mut order) = (Vec::new(), Vec::new());
-        counting_sort(&keys, grid.cell_count() + 1, &mut starts, &mut order);
+        let (mut keys, mut starts, mut order) = (Vec::new(), Vec::new(), Vec::new());
+        grid.bin(&walls.pos, &mut keys, &mut starts, &mut order);
         let mut sv = Vec::new();
         let mut sf = Vec::new();
         permute(&mut walls.pos, &order, &mut sv);

@@ -88,6 +88,22 @@ impl CellGrid {
             .map_or(self.cell_count(), |(cx, cy)| cy * self.nx + cx)
     }
 
+    /// Sorts `points` by cell (stable; points outside the box go to a last, never-visited
+    /// bucket): `order` gets the permutation and `starts` the cell ranges, as [`counting_sort`].
+    pub fn bin(
+        &self,
+        points: &[DVec2],
+        keys: &mut Vec<u32>,
+        starts: &mut Vec<u32>,
+        order: &mut Vec<u32>,
+    ) {
+        points
+            .par_iter()
+            .map(|&p| self.cell_of(p) as u32)
+            .collect_into_vec(keys);
+        counting_sort(keys, self.cell_count() + 1, starts, order);
+    }
+
     /// Calls `f(range)` for the (up to) three contiguous ranges of a set sorted by cell (`starts`
     /// from [`counting_sort`]) that hold every member within one cell of `p`. Nothing for a point
     /// outside the box: the box is fitted with a margin so that no member is within a cell of it.
@@ -499,30 +515,17 @@ impl Neighbourhood {
             (DVec2::ZERO, margin)
         };
         self.grid = CellGrid::new(lo, hi, self.list_radius());
-        let grid = &self.grid;
-        pos.par_iter()
-            .map(|&p| grid.cell_of(p) as u32)
-            .collect_into_vec(&mut self.keys);
-        counting_sort(
-            &self.keys,
-            grid.cell_count() + 1,
-            &mut self.fluid_cells,
-            &mut self.order,
-        );
+        self.grid
+            .bin(pos, &mut self.keys, &mut self.fluid_cells, &mut self.order);
         &self.order
     }
 
     /// Bins the walls into the grid and rebuilds the lists for the fluid positions (sorted by
     /// [`Neighbourhood::sort`], or as restored by [`Neighbourhood::restore`]).
     pub fn build_lists(&mut self, fluid: &[DVec2], walls: &[DVec2]) {
-        let grid = &self.grid;
-        walls
-            .par_iter()
-            .map(|&p| grid.cell_of(p) as u32)
-            .collect_into_vec(&mut self.keys);
-        counting_sort(
-            &self.keys,
-            grid.cell_count() + 1,
+        self.grid.bin(
+            walls,
+            &mut self.keys,
             &mut self.wall_cells,
             &mut self.wall_order,
         );
@@ -758,9 +761,8 @@ mod tests {
             let grid = CellGrid::new(DVec2::ZERO, hi, 0.01);
             assert!(grid.cell_count() <= MAX_CELLS);
             let (a, b) = (DVec2::new(0.5, 0.5), DVec2::new(0.505, 0.5));
-            let keys = [grid.cell_of(a) as u32, grid.cell_of(b) as u32];
-            let (mut starts, mut order) = (Vec::new(), Vec::new());
-            counting_sort(&keys, grid.cell_count() + 1, &mut starts, &mut order);
+            let (mut keys, mut starts, mut order) = (Vec::new(), Vec::new(), Vec::new());
+            grid.bin(&[a, b], &mut keys, &mut starts, &mut order);
             let mut found = 0;
             grid.for_each_neighbour_range(&starts, a, |r| found += r.len());
             assert_eq!(found, 2, "box up to {hi}");

@@ -259,20 +259,8 @@ where
             g.gather(&indices[..n], xi, vi, fluid);
             g.gather_pressure(&indices[..n], fluid);
             for (k, term) in term[..n].iter_mut().enumerate() {
-                let r = DVec2::new(g.rx[k], g.ry[k]);
-                let r2 = r.length_squared();
-                let grad_factor = self.kernel.grad_factor(r2.sqrt());
-                let grad = r * grad_factor;
-                *term = self.viscosity.acc(&Pair {
-                    r,
-                    r2,
-                    grad,
-                    grad_factor,
-                    v_ij: DVec2::new(g.vx[k], g.vy[k]),
-                    rho_i,
-                    rho_j: g.rho[k],
-                    mass_j: m,
-                }) - m * (p_term_i + g.p_term[k]) * grad;
+                let pair = g.pair(k, &self.kernel, rho_i, m);
+                *term = self.viscosity.acc(&pair) - m * (p_term_i + g.p_term[k]) * pair.grad;
             }
             for t in &term[..n] {
                 acc += *t;
@@ -341,21 +329,8 @@ where
             start += n;
             g.gather(&indices[..n], xi, vi, fluid);
             for (k, term) in term[..n].iter_mut().enumerate() {
-                let r = DVec2::new(g.rx[k], g.ry[k]);
-                let r2 = r.length_squared();
-                let grad_factor = self.kernel.grad_factor(r2.sqrt());
-                let grad = r * grad_factor;
-                let pair = Pair {
-                    r,
-                    r2,
-                    grad,
-                    grad_factor,
-                    v_ij: DVec2::new(g.vx[k], g.vy[k]),
-                    rho_i,
-                    rho_j: g.rho[k],
-                    mass_j: m,
-                };
-                *term = m * pair.v_ij.dot(grad) + self.diffusion.drho(&pair, body);
+                let pair = g.pair(k, &self.kernel, rho_i, m);
+                *term = m * pair.v_ij.dot(pair.grad) + self.diffusion.drho(&pair, body);
             }
             for t in &term[..n] {
                 drho += *t;
@@ -424,6 +399,24 @@ impl Gathered {
             self.vx[k] = v.x;
             self.vy[k] = v.y;
             self.rho[k] = fluid.rho[j];
+        }
+    }
+
+    /// The k-th gathered neighbour as a [`Pair`] of fluid particles of mass `mass_j`.
+    #[inline(always)]
+    fn pair<K: Kernel>(&self, k: usize, kernel: &K, rho_i: f64, mass_j: f64) -> Pair {
+        let r = DVec2::new(self.rx[k], self.ry[k]);
+        let r2 = r.length_squared();
+        let grad_factor = kernel.grad_factor(r2.sqrt());
+        Pair {
+            r,
+            r2,
+            grad: r * grad_factor,
+            grad_factor,
+            v_ij: DVec2::new(self.vx[k], self.vy[k]),
+            rho_i,
+            rho_j: self.rho[k],
+            mass_j,
         }
     }
 
