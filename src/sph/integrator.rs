@@ -78,8 +78,8 @@ impl MemoryUse {
 }
 
 /// Skin of the neighbour lists as a fraction of the kernel support. A wider skin means rebuilds
-/// further apart but longer lists to walk at every step; 0.15 was the fastest of those `sphlab
-/// bench` measured (see bench/README.md).
+/// further apart but longer lists to walk at every step; 0.15 ran the L/80 dam break fastest of
+/// 0.1, 0.12, 0.15, 0.2, 0.25 and 0.3 (1-thread runs to t = 0.2 s).
 pub const LIST_SKIN: f64 = 0.15;
 
 /// A fluid and its walls advancing in time.

@@ -392,14 +392,6 @@ impl NeighbourLists {
             });
     }
 
-    /// Entries over all lists.
-    pub fn entries(&self) -> usize {
-        self.blocks
-            .iter()
-            .map(|b| b.ends.last().map_or(0, |e| e.1 as usize))
-            .sum()
-    }
-
     /// Blocks whose neighbours span too many indices for 16-bit offsets.
     pub fn wide_blocks(&self) -> usize {
         self.blocks.iter().filter(|b| b.is_wide).count()
