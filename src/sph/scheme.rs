@@ -248,7 +248,8 @@ where
         let Run {
             g,
             indices,
-            vec_terms: term,
+            terms_x,
+            terms_y,
             ..
         } = buf;
         let mut start = 0;
@@ -258,12 +259,15 @@ where
             start += n;
             g.gather(&indices[..n], xi, vi, fluid);
             g.gather_pressure(&indices[..n], fluid);
-            for (k, term) in term[..n].iter_mut().enumerate() {
+            // x and y in separate arrays: an array of DVec2 (interleaved stores) keeps LLVM from
+            // vectorising this loop, and it then branches on the kernel's piece for every pair.
+            for (k, (tx, ty)) in terms_x[..n].iter_mut().zip(&mut terms_y[..n]).enumerate() {
                 let pair = g.pair(k, &self.kernel, rho_i, m);
-                *term = self.viscosity.acc(&pair) - m * (p_term_i + g.p_term[k]) * pair.grad;
+                let t = self.viscosity.acc(&pair) - m * (p_term_i + g.p_term[k]) * pair.grad;
+                (*tx, *ty) = (t.x, t.y);
             }
-            for t in &term[..n] {
-                acc += *t;
+            for (tx, ty) in terms_x[..n].iter().zip(&terms_y[..n]) {
+                acc += DVec2::new(*tx, *ty);
             }
         }
         near_walls.for_each(|w| {
@@ -360,7 +364,8 @@ where
 struct Run {
     g: Gathered,
     indices: [usize; CHUNK],
-    vec_terms: [DVec2; CHUNK],
+    terms_x: [f64; CHUNK],
+    terms_y: [f64; CHUNK],
     scalar_terms: [f64; CHUNK],
 }
 
