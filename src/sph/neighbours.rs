@@ -276,15 +276,16 @@ fn clear_for<T>(v: &mut Vec<T>, len: usize) {
 
 impl ListBlock {
     fn pack(&mut self, items: &[u32]) {
+        // Each list is ascending: its first and last entries are its extremes.
         let (mut fluid, mut walls) = ((u32::MAX, 0), (u32::MAX, 0));
         let mut begin = 0;
         for &(fluid_end, end) in &self.ends {
-            for (part, range) in [
-                (&mut fluid, begin..fluid_end as usize),
-                (&mut walls, fluid_end as usize..end as usize),
+            for (part, list) in [
+                (&mut fluid, &items[begin..fluid_end as usize]),
+                (&mut walls, &items[fluid_end as usize..end as usize]),
             ] {
-                for &j in &items[range] {
-                    *part = (part.0.min(j), part.1.max(j));
+                if let (Some(&first), Some(&last)) = (list.first(), list.last()) {
+                    *part = (part.0.min(first), part.1.max(last));
                 }
             }
             begin = end as usize;
