@@ -193,6 +193,17 @@ where
         walls: &Walls,
         acc: &mut [DVec2],
     ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            nb.fluid_lists
+                .par_map_with(acc, |run: &mut Run, i, near_fluid, near_walls| {
+                    // SAFETY: the processor has AVX2 (checked above).
+                    body + unsafe {
+                        self.acceleration_avx2(run, i, near_fluid, near_walls, fluid, walls)
+                    }
+                });
+            return;
+        }
         nb.fluid_lists
             .par_map_with(acc, |run: &mut Run, i, near_fluid, near_walls| {
                 body + self.acceleration(run, i, near_fluid, near_walls, fluid, walls)
@@ -207,6 +218,17 @@ where
         walls: &Walls,
         drho: &mut [f64],
     ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            nb.fluid_lists
+                .par_map_with(drho, |run: &mut Run, i, near_fluid, near_walls| {
+                    // SAFETY: the processor has AVX2 (checked above).
+                    unsafe {
+                        self.density_change_avx2(run, i, near_fluid, near_walls, body, fluid, walls)
+                    }
+                });
+            return;
+        }
         nb.fluid_lists
             .par_map_with(drho, |run: &mut Run, i, near_fluid, near_walls| {
                 self.density_change(run, i, near_fluid, near_walls, body, fluid, walls)
@@ -221,6 +243,39 @@ where
     VW: MomentumTerm,
     D: DensityTerm,
 {
+    /// [`Fused::acceleration`] compiled for AVX2: the same operations in the same order (no
+    /// fused multiply-add), so the same bits, four lanes wide instead of two.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn acceleration_avx2(
+        &self,
+        buf: &mut Run,
+        i: usize,
+        near_fluid: Near<'_>,
+        near_walls: Near<'_>,
+        fluid: &Fluid,
+        walls: &Walls,
+    ) -> DVec2 {
+        self.acceleration(buf, i, near_fluid, near_walls, fluid, walls)
+    }
+
+    /// [`Fused::density_change`] compiled for AVX2, as [`Fused::acceleration_avx2`].
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    #[allow(clippy::too_many_arguments)]
+    fn density_change_avx2(
+        &self,
+        buf: &mut Run,
+        i: usize,
+        near_fluid: Near<'_>,
+        near_walls: Near<'_>,
+        body: DVec2,
+        fluid: &Fluid,
+        walls: &Walls,
+    ) -> f64 {
+        self.density_change(buf, i, near_fluid, near_walls, body, fluid, walls)
+    }
+
     /// Symmetric pressure force (paper eq. 7) plus the declared viscous terms; walls enter with
     /// their extrapolated pressure (Adami et al. 2012) and, if no-slip, their ghost velocity.
     #[inline(always)]
