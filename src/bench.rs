@@ -259,8 +259,8 @@ pub struct Config {
     /// (fluid_fluid + fluid_wall) / mean density-rate phase.
     pub density_pairs_per_second: f64,
     pub memory: Memory,
-    /// Neighbour-list rebuilds during the measured steps (they happen when particles have moved
-    /// half the lists' skin: rarely near t = 0, every few steps in a developed flow).
+    /// Neighbour-list rebuilds during the measured steps (they happen when particles may have
+    /// closed in by the lists' skin: rarely near t = 0, every few steps in a developed flow).
     pub neighbour_rebuilds: u64,
     /// One rebuild (sort by cell, permutation, lists), forced after the measured steps: the
     /// median of a few [s].

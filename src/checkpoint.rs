@@ -13,8 +13,9 @@ use glam::DVec2;
 
 const MAGIC: &[u8; 8] = b"SPHLABCK";
 /// 2: the neighbour grid and the fluid's cell ranges (sphlab with neighbour lists);
-/// 3: and the count of list rebuilds.
-const VERSION: u32 = 3;
+/// 3: and the count of list rebuilds;
+/// 4: each particle's displacement since the last rebuild, instead of one bound for all.
+const VERSION: u32 = 4;
 /// File name of a run's checkpoint inside its output folder.
 pub const FILE: &str = "checkpoint.bin";
 
@@ -92,16 +93,13 @@ impl Checkpoint {
             w.f64(v);
         }
         let nb = &s.neighbours;
-        for v in [
-            nb.grid_lo.x,
-            nb.grid_lo.y,
-            nb.grid_hi.x,
-            nb.grid_hi.y,
-            nb.drift,
-        ] {
+        for v in [nb.grid_lo.x, nb.grid_lo.y, nb.grid_hi.x, nb.grid_hi.y] {
             w.f64(v);
         }
         w.u32s(&nb.fluid_cells);
+        // f32 values, written as f64 (exactly) to keep one vector format.
+        let displacement: Vec<DVec2> = nb.displacement.iter().map(|d| d.as_dvec2()).collect();
+        w.vec2s(&displacement);
         w.u64(nb.rebuilds);
         let h = &self.health;
         for v in [h.energy_start, h.work, h.dt_start] {
@@ -151,8 +149,8 @@ impl Checkpoint {
         let neighbours = NeighbourState {
             grid_lo: DVec2::new(r.f64()?, r.f64()?),
             grid_hi: DVec2::new(r.f64()?, r.f64()?),
-            drift: r.f64()?,
             fluid_cells: r.u32s()?,
+            displacement: r.vec2s()?.iter().map(|d| d.as_vec2()).collect(),
             rebuilds: r.u64()?,
         };
         let health = HealthState {
@@ -314,6 +312,7 @@ impl Reader<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Vec2;
 
     fn sample() -> Checkpoint {
         Checkpoint {
@@ -346,7 +345,7 @@ mod tests {
                     grid_lo: DVec2::new(-0.1, -0.1),
                     grid_hi: DVec2::new(0.5, 0.4),
                     fluid_cells: vec![0, 0, 1, 2, 2],
-                    drift: 1e-4,
+                    displacement: vec![Vec2::new(1e-4, -2.5e-5), Vec2::ZERO],
                     rebuilds: 17,
                 },
             },

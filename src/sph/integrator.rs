@@ -13,7 +13,7 @@
 //! Euler for sound waves and grow without bound.
 
 use super::effects::{BodyForce, Tait};
-use super::neighbours::{CellGrid, permute, vec_bytes};
+use super::neighbours::{CellGrid, Extent, permute, vec_bytes};
 use super::particles::{Fluid, Rates, WallState, Walls};
 use super::scheme::{self, Neighbourhood, PairEffects, Scheme};
 use super::timing::{Phase, PhaseTimes, StepClock};
@@ -244,25 +244,31 @@ impl Simulation {
         let dt = self.dt;
         let half = 0.5 * dt;
         self.drift_half(half);
-        self.nb.moved(half * self.max_speed);
         clock.lap(Phase::Integrate);
         self.ensure_neighbours();
         clock.lap(Phase::Neighbours);
         self.t += half;
         self.forces_with(clock);
-        // Kick and second half drift in one pass, measuring |v|² and |a|² for the next dt.
+        // Kick and second half drift in one pass, measuring |v|² and |a|² for the next dt, and
+        // how far the particles have moved since the neighbour lists were built.
         let Fluid { pos, vel, .. } = &mut self.fluid;
-        let (max_v2, max_a2) = pos
+        let (max_v2, max_a2, moved) = pos
             .par_iter_mut()
             .zip(vel.par_iter_mut())
             .zip(self.rates.acc.par_iter())
-            .map(|((x, v), a)| {
+            .zip(self.nb.displacements_mut().par_iter_mut())
+            .map(|(((x, v), a), d)| {
                 *v += dt * *a;
-                *x += half * *v;
-                (v.length_squared(), a.length_squared())
+                let step = half * *v;
+                *x += step;
+                *d += step.as_vec2();
+                (v.length_squared(), a.length_squared(), Extent::of(*d))
             })
-            .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
-        self.nb.moved(half * max_v2.sqrt());
+            .reduce(
+                || (0.0, 0.0, Extent::EMPTY),
+                |a, b| (a.0.max(b.0), a.1.max(b.1), Extent::merge(a.2, b.2)),
+            );
+        self.nb.moved(moved);
         self.t += half;
         clock.lap(Phase::Integrate);
         self.ensure_neighbours();
@@ -306,16 +312,24 @@ impl Simulation {
         ControlFlow::Continue(())
     }
 
-    /// x ← x + dt/2 v and ρ ← ρ + dt/2 ρ̇, in one pass.
+    /// x ← x + dt/2 v and ρ ← ρ + dt/2 ρ̇, in one pass, adding the move to the displacements
+    /// that say when the neighbour lists are stale.
     fn drift_half(&mut self, half: f64) {
         let Fluid { pos, vel, rho, .. } = &mut self.fluid;
-        pos.par_iter_mut()
+        let moved = pos
+            .par_iter_mut()
             .zip(rho.par_iter_mut())
             .zip(vel.par_iter().zip(self.rates.drho.par_iter()))
-            .for_each(|((x, r), (v, d))| {
-                *x += half * *v;
-                *r += half * *d;
-            });
+            .zip(self.nb.displacements_mut().par_iter_mut())
+            .map(|(((x, r), (v, drho)), d)| {
+                let step = half * *v;
+                *x += step;
+                *r += half * *drho;
+                *d += step.as_vec2();
+                Extent::of(*d)
+            })
+            .reduce(|| Extent::EMPTY, Extent::merge);
+        self.nb.moved(moved);
     }
 
     /// Rebuilds the neighbour lists if particles may have moved too far since the last build.

@@ -8,11 +8,17 @@
 //! neighbours sit close in memory. The force and density loops then visit ~1.2× the true
 //! neighbours instead of the ~3× that a 3×3 block of support-wide cells holds.
 //!
+//! The lists go stale when two particles may have closed in by more than the skin, or a particle
+//! moved towards a wall by more than the skin. Each particle's displacement since the build is
+//! kept (in f32), and their extremes bound both: two particles close in by at most the diameter
+//! of the set of displacements, which in a flow moving one way is about the largest one, half the
+//! bound 2·max|d| that treats every pair as moving head-on.
+//!
 //! Every list is in ascending index order and every walk visits cells in a fixed order, so sums
 //! do not depend on the thread count, and a run restored from a checkpoint (which keeps the grid
 //! and the fluid's cell ranges, see [`NeighbourState`]) adds in the same order as the original.
 
-use glam::DVec2;
+use glam::{DVec2, Vec2};
 use rayon::prelude::*;
 
 /// Most cells a grid has (64 MiB of cell starts): keeps a case with an absurd tank from
@@ -112,14 +118,26 @@ impl CellGrid {
         &self,
         starts: &[u32],
         p: DVec2,
+        f: impl FnMut(std::ops::Range<usize>),
+    ) {
+        self.for_each_range_within_cells(starts, p, 1, f);
+    }
+
+    /// [`CellGrid::for_each_neighbour_range`] for members within `reach` cells of `p`.
+    #[inline(always)]
+    fn for_each_range_within_cells(
+        &self,
+        starts: &[u32],
+        p: DVec2,
+        reach: usize,
         mut f: impl FnMut(std::ops::Range<usize>),
     ) {
         let Some((cx, cy)) = self.coords(p) else {
             return;
         };
-        let x0 = cx.saturating_sub(1);
-        let x1 = (cx + 1).min(self.nx - 1);
-        for row in cy.saturating_sub(1)..=(cy + 1).min(self.ny - 1) {
+        let x0 = cx.saturating_sub(reach);
+        let x1 = (cx + reach).min(self.nx - 1);
+        for row in cy.saturating_sub(reach)..=(cy + reach).min(self.ny - 1) {
             let base = row * self.nx;
             let start = starts[base + x0] as usize;
             let end = starts[base + x1 + 1] as usize;
@@ -408,15 +426,57 @@ impl NeighbourLists {
     }
 }
 
+/// The extremes of the fluid's displacements since the lists were built: the longest, and the
+/// box that holds them all.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Extent {
+    pub longest2: f32,
+    pub lo: Vec2,
+    pub hi: Vec2,
+}
+
+impl Extent {
+    /// Of no displacement: the identity of [`Extent::merge`].
+    pub const EMPTY: Self = Self {
+        longest2: 0.0,
+        lo: Vec2::INFINITY,
+        hi: Vec2::NEG_INFINITY,
+    };
+
+    #[inline(always)]
+    pub fn of(d: Vec2) -> Self {
+        Self {
+            longest2: d.length_squared(),
+            lo: d,
+            hi: d,
+        }
+    }
+
+    /// Both extents together; a NaN displacement (a broken state) carries through.
+    #[inline(always)]
+    pub fn merge(a: Self, b: Self) -> Self {
+        let longest2 = if b.longest2 > a.longest2 || b.longest2.is_nan() {
+            b.longest2
+        } else {
+            a.longest2
+        };
+        Self {
+            longest2,
+            lo: a.lo.min(b.lo),
+            hi: a.hi.max(b.hi),
+        }
+    }
+}
+
 /// What a checkpoint keeps of the neighbour search so that a resumed run adds up its sums in the
 /// same order: the grid, the fluid's cell ranges (from the positions of the last rebuild) and how
-/// far particles may have moved since.
+/// far each particle has moved since.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NeighbourState {
     pub grid_lo: DVec2,
     pub grid_hi: DVec2,
     pub fluid_cells: Vec<u32>,
-    pub drift: f64,
+    pub displacement: Vec<Vec2>,
     /// Rebuilds so far, so that a resumed run reports the whole run's.
     pub rebuilds: u64,
 }
@@ -426,7 +486,7 @@ pub struct NeighbourState {
 pub struct Neighbourhood {
     /// Kernel support 2h: the largest distance at which particles interact.
     support: f64,
-    /// Extra list radius; half of it is how far a particle may move before the lists are rebuilt.
+    /// Extra list radius: how far particles may close in before the lists are rebuilt.
     skin: f64,
     pub grid: CellGrid,
     /// Cell ranges of the fluid, which is sorted by cell at each rebuild.
@@ -438,8 +498,10 @@ pub struct Neighbourhood {
     pub fluid_lists: NeighbourLists,
     /// Per wall particle: fluid particles within the list radius.
     pub wall_lists: NeighbourLists,
-    /// Upper bound of the distance any fluid particle has moved since the last rebuild.
-    drift: f64,
+    /// Per fluid particle, how far it has moved since the last sort (f32: a bound needs no more).
+    displacement: Vec<Vec2>,
+    /// Extremes of `displacement`, as last measured.
+    extent: Extent,
     rebuilds: u64,
     keys: Vec<u32>,
     /// order[k] = old index of the fluid particle that the last sort moved to position k.
@@ -458,7 +520,8 @@ impl Neighbourhood {
             wall_order: Vec::new(),
             fluid_lists: NeighbourLists::default(),
             wall_lists: NeighbourLists::default(),
-            drift: f64::INFINITY,
+            displacement: Vec::new(),
+            extent: Extent::EMPTY,
             rebuilds: 0,
             keys: Vec::new(),
             order: Vec::new(),
@@ -470,16 +533,28 @@ impl Neighbourhood {
         self.support + self.skin
     }
 
-    /// Records that every fluid particle moved at most `distance`.
-    pub fn moved(&mut self, distance: f64) {
-        self.drift += distance;
+    /// Each fluid particle's displacement since the lists were built: the integrator adds every
+    /// move to it, then reports their [`Extent`] with [`Neighbourhood::moved`].
+    pub fn displacements_mut(&mut self) -> &mut [Vec2] {
+        &mut self.displacement
     }
 
-    /// Whether the lists may miss a pair within the support: two particles may have closed in by
-    /// more than the skin since they were built.
+    /// Records the extremes of the displacements after a move.
+    pub fn moved(&mut self, extent: Extent) {
+        self.extent = extent;
+    }
+
+    /// Whether the lists may miss a pair within the support: two particles may have closed in, or
+    /// a particle moved towards a wall, by more than the skin since they were built.
     pub fn is_stale(&self) -> bool {
-        // Written so that a NaN drift (from a broken state) reads as stale.
-        (2.0 * self.drift > self.skin) || self.drift.is_nan()
+        // A margin far above the rounding of the f32 sums (~1e-7 of the skin per move).
+        let limit = self.skin * (1.0 - 1e-4);
+        let e = self.extent;
+        let longest = f64::from(e.longest2).sqrt();
+        // |d_i − d_j| ≤ the diagonal of the box of displacements, for every pair.
+        let diameter = f64::from((e.hi - e.lo).length());
+        // Written so that NaN (a broken state) reads as stale.
+        !(longest <= limit && diameter <= limit)
     }
 
     /// Lists built so far.
@@ -510,25 +585,33 @@ impl Neighbourhood {
         self.grid = CellGrid::new(lo, hi, self.list_radius());
         self.grid
             .bin(pos, &mut self.keys, &mut self.fluid_cells, &mut self.order);
+        self.displacement.clear();
+        self.displacement.resize(pos.len(), Vec2::ZERO);
+        self.extent = Extent::of(Vec2::ZERO);
         &self.order
     }
 
     /// Bins the walls into the grid and rebuilds the lists for the fluid positions (sorted by
     /// [`Neighbourhood::sort`], or as restored by [`Neighbourhood::restore`]).
     pub fn build_lists(&mut self, fluid: &[DVec2], walls: &[DVec2]) {
+        self.build(fluid, walls, 1, self.list_radius());
+    }
+
+    /// Lists of the particles within `radius`, from the candidates within `reach` cells.
+    fn build(&mut self, fluid: &[DVec2], walls: &[DVec2], reach: usize, radius: f64) {
         self.grid.bin(
             walls,
             &mut self.keys,
             &mut self.wall_cells,
             &mut self.wall_order,
         );
-        let r2 = self.list_radius().powi(2);
+        let r2 = radius * radius;
         let mut fluid_lists = std::mem::take(&mut self.fluid_lists);
         let mut wall_lists = std::mem::take(&mut self.wall_lists);
         let this = &*self;
         let fluid_within = |x: DVec2, skip: usize, out: &mut Vec<u32>| {
             this.grid
-                .for_each_neighbour_range(&this.fluid_cells, x, |range| {
+                .for_each_range_within_cells(&this.fluid_cells, x, reach, |range| {
                     // A row of cells is a contiguous range: test its distances in lockstep
                     // (contiguous loads, vectorised), then keep the near ones without a branch
                     // (about a third are not near, unpredictably): write each, advance if near.
@@ -558,11 +641,14 @@ impl Neighbourhood {
             |i, out| {
                 let x = fluid[i];
                 let start = out.len();
-                this.for_each_wall_near(x, |w| {
-                    if (x - walls[w]).length_squared() < r2 {
-                        out.push(w as u32);
-                    }
-                });
+                this.grid
+                    .for_each_range_within_cells(&this.wall_cells, x, reach, |range| {
+                        for &w in &this.wall_order[range] {
+                            if (x - walls[w as usize]).length_squared() < r2 {
+                                out.push(w);
+                            }
+                        }
+                    });
                 // Cells come in row order, walls in set-up order within them: make the order
                 // the ascending one that the fluid lists have.
                 out[start..].sort_unstable();
@@ -575,7 +661,6 @@ impl Neighbourhood {
         );
         self.fluid_lists = fluid_lists;
         self.wall_lists = wall_lists;
-        self.drift = 0.0;
         self.rebuilds += 1;
     }
 
@@ -604,15 +689,17 @@ impl Neighbourhood {
             grid_lo,
             grid_hi,
             fluid_cells: self.fluid_cells.clone(),
-            drift: self.drift,
+            displacement: self.displacement.clone(),
             rebuilds: self.rebuilds,
         }
     }
 
-    /// Takes up a saved grid and cell ranges for fluid arrays in the order they were saved in,
-    /// then rebuilds the lists from the current positions: every pair that comes within the
-    /// support before the next rebuild was within the list radius at the last one, so the lists
-    /// hold the same pairs in the same order as the saved run's.
+    /// Takes up a saved grid, cell ranges and displacements for fluid arrays in the order they
+    /// were saved in, then rebuilds the lists from the current positions. Until the next rebuild
+    /// a pair can close in by the skin from the build and the particles have moved up to the skin
+    /// since, so the lists take every pair within the list radius plus the skin (candidates two
+    /// cells around): the saved run's lists hold the same pairs within the support, in the same
+    /// order, and the extra ones beyond it add exact zeros, so the sums come out the same.
     pub fn restore(
         &mut self,
         s: NeighbourState,
@@ -623,21 +710,26 @@ impl Neighbourhood {
         let consistent = s.fluid_cells.len() == grid.cell_count() + 2
             && s.fluid_cells.last() == Some(&(fluid.len() as u32))
             && s.fluid_cells.windows(2).all(|w| w[0] <= w[1])
-            && s.drift.is_finite();
+            && s.displacement.len() == fluid.len()
+            && s.displacement.iter().all(|d| d.is_finite());
         if !consistent {
             return Err("the checkpoint's neighbour grid does not match its particles".into());
         }
         self.grid = grid;
         self.fluid_cells = s.fluid_cells;
-        let drift = s.drift;
-        self.build_lists(fluid, walls);
-        self.drift = drift;
+        self.extent = s
+            .displacement
+            .iter()
+            .fold(Extent::EMPTY, |e, &d| Extent::merge(e, Extent::of(d)));
+        self.displacement = s.displacement;
+        self.build(fluid, walls, 2, self.list_radius() + self.skin);
         self.rebuilds = s.rebuilds;
         Ok(())
     }
 
     pub fn heap_bytes(&self) -> usize {
-        vec_bytes(&self.fluid_cells)
+        vec_bytes(&self.displacement)
+            + vec_bytes(&self.fluid_cells)
             + vec_bytes(&self.wall_cells)
             + vec_bytes(&self.wall_order)
             + self.fluid_lists.heap_bytes()
@@ -711,26 +803,55 @@ mod tests {
     fn the_skin_keeps_lists_complete_until_they_are_stale() {
         let (support, skin) = (0.05, 0.01);
         let mut fluid = points(600);
-        let nb0 = built(support, skin, &mut fluid, &[]);
-        let mut nb = nb0.clone();
-        // Move every particle by just under half the skin, in varied directions.
-        let step = 0.5 * skin * 0.999;
-        let moved: Vec<DVec2> = fluid
-            .iter()
-            .enumerate()
-            .map(|(i, &p)| p + step * DVec2::from_angle(i as f64 * 2.4))
+        let walls: Vec<DVec2> = (0..200)
+            .map(|k| DVec2::new(k as f64 * 0.005, -0.01))
             .collect();
-        nb.moved(step);
-        assert!(!nb.is_stale());
-        let mut out = vec![Vec::new(); fluid.len()];
-        nb.fluid_lists.par_map(&mut out, |_, f, _| f.to_vec());
-        for (i, list) in out.iter().enumerate() {
-            for j in brute(&moved, moved[i], support, i) {
-                assert!(list.contains(&j), "pair {i}-{j} lost");
+        let nb0 = built(support, skin, &mut fluid, &walls);
+        // Every pair and every particle-wall pair within the support after the move is listed.
+        let complete = |nb: &Neighbourhood, moved: &[DVec2]| {
+            let mut out = vec![(Vec::new(), Vec::new()); moved.len()];
+            nb.fluid_lists
+                .par_map(&mut out, |_, f, w| (f.to_vec(), w.to_vec()));
+            for (i, (fl, wl)) in out.iter().enumerate() {
+                for j in brute(moved, moved[i], support, i) {
+                    assert!(fl.contains(&j), "pair {i}-{j} lost");
+                }
+                for w in brute(&walls, moved[i], support, usize::MAX) {
+                    assert!(wl.contains(&w), "wall pair {i}-{w} lost");
+                }
             }
-        }
-        nb.moved(0.002 * skin);
+        };
+        // Head-on: half the particles move right and half left, closing pairs in by just under
+        // the skin (twice what each moved).
+        let mut nb = nb0.clone();
+        let moved = shift(&mut nb, &fluid, |i| {
+            DVec2::new(if i % 2 == 0 { 0.4995 } else { -0.4995 } * skin, 0.0)
+        });
+        assert!(!nb.is_stale());
+        complete(&nb, &moved);
+        shift(&mut nb, &fluid, |i| {
+            DVec2::new(if i % 2 == 0 { 0.502 } else { -0.502 } * skin, 0.0)
+        });
         assert!(nb.is_stale());
+        // All together towards the walls, by just under the skin: no pair closes in, but every
+        // particle nears the wall below by that much.
+        let mut nb = nb0.clone();
+        let moved = shift(&mut nb, &fluid, |_| DVec2::new(0.0, -0.999 * skin));
+        assert!(!nb.is_stale());
+        complete(&nb, &moved);
+        shift(&mut nb, &fluid, |_| DVec2::new(0.0, -1.002 * skin));
+        assert!(nb.is_stale());
+    }
+
+    /// Moves each fluid particle by `d(i)` as a step does: displacements and their extent.
+    fn shift(nb: &mut Neighbourhood, fluid: &[DVec2], d: impl Fn(usize) -> DVec2) -> Vec<DVec2> {
+        let mut extent = Extent::EMPTY;
+        for (i, slot) in nb.displacements_mut().iter_mut().enumerate() {
+            *slot = d(i).as_vec2();
+            extent = Extent::merge(extent, Extent::of(*slot));
+        }
+        nb.moved(extent);
+        fluid.iter().enumerate().map(|(i, &p)| p + d(i)).collect()
     }
 
     #[test]
@@ -777,8 +898,11 @@ mod tests {
         let mut fluid = points(500);
         let walls: Vec<DVec2> = (0..100).map(|k| DVec2::new(k as f64 * 0.01, 0.0)).collect();
         let mut nb = built(support, skin, &mut fluid, &walls);
-        let moved: Vec<DVec2> = fluid.iter().map(|&p| p + DVec2::new(0.002, 0.0)).collect();
-        nb.moved(0.002);
+        // Moves in every direction, so that pairs close in by up to 0.6 of the skin.
+        let moved = shift(&mut nb, &fluid, |i| {
+            DVec2::from_angle(i as f64) * 0.3 * skin
+        });
+        assert!(!nb.is_stale());
         let mut again = Neighbourhood::new(support, skin);
         again.restore(nb.save(), &moved, &walls).unwrap();
         assert_eq!(again.save(), nb.save());

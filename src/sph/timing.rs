@@ -8,8 +8,9 @@ use std::time::Instant;
 /// The parts of a time step, in the order they first run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Phase {
-    /// Neighbour search: when particles have moved more than half the lists' skin, the counting
-    /// sort of the fluid by cell, the permutation of its fields and the rebuild of the lists.
+    /// Neighbour search: when the lists are stale (particles may have closed in by the lists'
+    /// skin), the counting sort of the fluid by cell, the permutation of its fields and the
+    /// rebuild of the lists.
     Neighbours,
     /// Equation of state for every fluid particle and the Adami extrapolation of wall pressure
     /// (and ghost velocity): the first half of the force pass.
