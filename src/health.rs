@@ -68,6 +68,12 @@ impl Health {
             / self.energy_start.abs().max(1e-300)
     }
 
+    /// Whether dt fell below `health.min_dt_fraction` of its start: cheap enough to ask after
+    /// every step, which a run must, since a collapsing dt may never reach the next output time.
+    pub fn time_step_collapsed(&self, sim: &Simulation) -> bool {
+        sim.dt < self.limits.min_dt_fraction * self.dt_start || sim.dt.is_nan()
+    }
+
     /// The first problem found, as a message that says what, where and what to try.
     pub fn check(&self, sim: &Simulation) -> Result<(), String> {
         self.check_with_energy_growth(sim, self.energy_growth(sim))
@@ -88,12 +94,12 @@ impl Health {
             let depth = self.domain.penetration(x);
             if depth > self.wall_tolerance {
                 return Err(format!(
-                    "particle {} at ({:.4}, {:.4}) m went {:.2} mm through a wall or left the tank; \
+                    "particle {} at ({}, {}) m went {} mm through a wall or left the tank; \
                      try a smaller time.cfl or a finer dx",
                     f.id[i],
-                    x.x,
-                    x.y,
-                    1e3 * depth
+                    readable(x.x, 4),
+                    readable(x.y, 4),
+                    readable(1e3 * depth, 2)
                 ));
             }
         }
@@ -122,7 +128,7 @@ impl Health {
                 100.0 * self.limits.energy_growth
             ));
         }
-        if sim.dt < self.limits.min_dt_fraction * self.dt_start {
+        if self.time_step_collapsed(sim) {
             return Err(format!(
                 "the time step collapsed to {:.3e} s, below {} of its start value {:.3e} s \
                  (health.min_dt_fraction): forces are growing without bound; try a smaller time.cfl",
@@ -145,4 +151,14 @@ pub fn mechanical_energy(sim: &Simulation) -> f64 {
         .map(|(x, v)| 0.5 * v.length_squared() - g.dot(*x))
         .sum();
     f.mass * specific
+}
+
+/// `v` with `decimals` decimals, or in scientific notation where that would be a wall of digits
+/// (a particle flung to 1e296 m).
+fn readable(v: f64, decimals: usize) -> String {
+    if v.abs() < 1e6 {
+        format!("{v:.decimals$}")
+    } else {
+        format!("{v:.3e}")
+    }
 }

@@ -238,6 +238,10 @@ impl<'c> Runner<'c> {
         let health = &mut self.health;
         let flow = self.sim.advance_to(t, |s| {
             health.after_step(s);
+            // A collapsing dt would take forever to reach t: stop now, the check below says why.
+            if health.time_step_collapsed(s) {
+                return ControlFlow::Break(());
+            }
             progress(s)
         });
         let growth = self.health.energy_growth(&self.sim);

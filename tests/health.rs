@@ -59,3 +59,47 @@ fn leaving_the_density_band_stops_the_run_and_keeps_results() {
     assert_eq!(state.series.times.len(), rows - 1);
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// Absurd artificial viscosity makes dt collapse within the first output interval. The run must
+/// stop there, not crawl towards the next output time for ever (as it once did: the collapse was
+/// only checked at output times).
+#[test]
+fn a_collapsing_time_step_stops_the_run_at_once() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let text = std::fs::read_to_string(format!("{root}/cases/still_water.toml")).unwrap();
+    assert!(
+        text.contains("alpha = 0.1"),
+        "the case moved: update this test"
+    );
+    let text = text.replace("alpha = 0.1", "alpha = 1e300");
+    let dir = std::env::temp_dir().join(format!("sphlab_collapse_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let case = dir.join("viscous.toml");
+    std::fs::write(&case, text).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sphlab"))
+        .args(["run", case.to_str().unwrap(), "--until", "1.0"])
+        .args(["--out", dir.join("out").to_str().unwrap()])
+        .stderr(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // It stops in well under a second; a minute means it is stepping with dt ≈ 0.
+    let start = std::time::Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if start.elapsed() > std::time::Duration::from_secs(60) {
+            child.kill().ok();
+            panic!("the run did not stop within 60 s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    };
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut stderr).unwrap();
+    assert_eq!(status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("the run stopped at t = 0.000"), "{stderr}");
+    // Numbers stay readable even for a particle flung to 1e290 m.
+    assert!(stderr.lines().all(|l| l.len() < 400), "{stderr}");
+    std::fs::remove_dir_all(dir).ok();
+}
