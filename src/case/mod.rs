@@ -334,9 +334,14 @@ fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
         return Err(invalid(
             "resolution.dx",
             format!(
-                "{} m would need about {:.0} million particles (limit {:.0} million); choose a larger dx",
+                "{} m would need about {} million particles for this tank and fluid (limit {:.0} \
+                 million); choose a larger dx",
                 r.dx,
-                particles / 1e6,
+                if particles < 1e12 {
+                    format!("{:.0}", particles / 1e6)
+                } else {
+                    format!("{:.1e}", particles / 1e6)
+                },
                 MAX_PARTICLES / 1e6
             ),
         ));
