@@ -2,7 +2,8 @@
 //! counts, with throughput (particle-steps and neighbour pairs per second), the probes' share, and
 //! memory per fluid particle. It prints a table and writes bench.json.
 //!
-//! Every configuration starts from the case's initial state, so that the 1- and 2-thread runs of
+//! Every configuration starts from the case's initial state (or, with `--from T`, from its state
+//! at t = T, computed once per resolution), so that the 1- and 2-thread runs of
 //! one resolution do exactly the same arithmetic (the solver is bit-for-bit thread-independent)
 //! and their times compare work for work. After a warm-up each measured step is timed by phase
 //! ([`Simulation::step_timed`]). Throughput, scaling exponents and parallel efficiencies use the
@@ -10,12 +11,14 @@
 //! (which add up to the mean step) are in the table and bench.json as well.
 
 use crate::case::Case;
+use crate::checkpoint::SolverState;
 use crate::health::Health;
 use crate::output::write_atomic;
 use crate::probes::ProbeSet;
 use crate::sph::{Phase, PhaseTimes, Simulation};
 use serde::Serialize;
 use std::fmt::Write as _;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -36,6 +39,9 @@ pub struct Options {
     /// Measured steps for every resolution; None: [`default_steps`].
     pub steps: Option<u64>,
     pub warmup: u64,
+    /// Simulated time to advance, untimed, before the warm-up [s]: 0 measures from rest, later
+    /// times a developed flow (with its list rebuilds and wall impacts).
+    pub from: f64,
     pub threads: Vec<usize>,
     pub out: PathBuf,
 }
@@ -47,9 +53,22 @@ impl Options {
         dx_list: Option<&str>,
         steps: Option<&str>,
         warmup: &str,
+        from: &str,
         threads: &str,
         out: Option<PathBuf>,
     ) -> Result<Self, String> {
+        let from: f64 = from
+            .trim()
+            .parse()
+            .ok()
+            .filter(|t: &f64| t.is_finite() && *t >= 0.0)
+            .ok_or_else(|| format!("--from takes a time in seconds ≥ 0, got {from:?}"))?;
+        if from > case.spec.time.end {
+            return Err(format!(
+                "--from {from} s lies beyond the case's end time, {} s (time.end)",
+                case.spec.time.end
+            ));
+        }
         let dx_list = match dx_list {
             None => default_dx_list(case),
             Some(list) => {
@@ -101,6 +120,7 @@ impl Options {
             dx_list,
             steps,
             warmup,
+            from,
             threads: thread_counts,
             out: out.unwrap_or_else(|| Path::new("out").join("bench")),
         })
@@ -337,8 +357,23 @@ pub fn run(
             .clone()
             .with_dx(dx)
             .map_err(|e| (BAD_INPUT, format!("--dx-list {dx}: {}", e.message)))?;
+        // A developed flow is computed once, on the most threads, and every thread count
+        // starts from it (a checkpoint's state: the same bits as an uninterrupted run).
+        let start = if opts.from > 0.0 {
+            log(&format!(
+                "dx = {dx} m: advancing to t = {} s (untimed) ...",
+                opts.from
+            ));
+            let pool = pools.iter().max_by_key(|p| p.current_num_threads());
+            Some(
+                pool.expect("at least one thread count")
+                    .install(|| developed(&case, opts.from))?,
+            )
+        } else {
+            None
+        };
         for pool in &pools {
-            configs.push(pool.install(|| measure(&case, opts, &mut log))?);
+            configs.push(pool.install(|| measure(&case, opts, start.as_ref(), &mut log))?);
         }
     }
     let exponents = opts
@@ -399,11 +434,30 @@ pub fn run(
     })
 }
 
-/// Builds the case, warms up, times the measured steps, then the probes, and takes stock of the
-/// memory. Runs on the current rayon pool.
+/// The case's state at time `t`, after a healthy run there.
+fn developed(case: &Case, t: f64) -> Result<SolverState, (u8, String)> {
+    let mut sim = case.build();
+    let health = Health::new(case, &sim);
+    // A break (dt collapsed) is reported by the check below.
+    let _ = sim.advance_to(t, |s| {
+        if health.time_step_collapsed(s) {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    });
+    health
+        .check(&sim)
+        .map_err(|m| (1, format!("{}: at t = {:.6} s: {m}", case.name(), sim.t)))?;
+    Ok(sim.save())
+}
+
+/// Builds the case (from `start` if given), warms up, times the measured steps, then the
+/// probes, and takes stock of the memory. Runs on the current rayon pool.
 fn measure(
     case: &Case,
     opts: &Options,
+    start: Option<&SolverState>,
     log: &mut impl FnMut(&str),
 ) -> Result<Config, (u8, String)> {
     release_free_memory();
@@ -411,15 +465,19 @@ fn measure(
     // Linux: writing 5 to clear_refs resets VmHWM to the current RSS.
     let peak_reset = std::fs::write("/proc/self/clear_refs", "5").is_ok();
     let mut sim = case.build();
+    if let Some(state) = start {
+        sim.restore(state.clone()).map_err(|e| (1, e))?;
+    }
     let health = Health::new(case, &sim);
     let n = sim.fluid.len();
     let steps = opts.steps.unwrap_or_else(|| default_steps(n));
     let threads = rayon::current_num_threads();
     log(&format!(
-        "dx = {} m, {threads} thread(s): {n} fluid + {} wall particles, {} warm-up + {steps} \
-         measured steps",
+        "dx = {} m, {threads} thread(s): {n} fluid + {} wall particles, from t = {} s, {} \
+         warm-up + {steps} measured steps",
         case.dx(),
         sim.walls.len(),
+        sim.t,
         opts.warmup
     ));
     for _ in 0..opts.warmup {

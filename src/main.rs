@@ -214,6 +214,15 @@ enum Command {
             allow_hyphen_values = true
         )]
         warmup: String,
+        /// Start measuring from the case's state at this time [s], computed once per spacing
+        /// (untimed): 0.3 measures the dam break's developed flow, with its list rebuilds.
+        #[arg(
+            long,
+            value_name = "SECONDS",
+            default_value = "0",
+            allow_hyphen_values = true
+        )]
+        from: String,
         /// Comma-separated thread counts.
         #[arg(
             long,
@@ -294,6 +303,7 @@ fn main() -> ExitCode {
             dx_list,
             steps,
             warmup,
+            from,
             threads_list,
             out,
         } => {
@@ -303,6 +313,7 @@ fn main() -> ExitCode {
                     dx_list.as_deref(),
                     steps.as_deref(),
                     &warmup,
+                    &from,
                     &threads_list,
                     out,
                 )?;

@@ -97,6 +97,39 @@ fn tiny_bench_writes_bench_json() {
     std::fs::remove_dir_all(dir).ok();
 }
 
+/// `--from T`: every thread count measures the same developed state at t = T.
+#[test]
+fn bench_from_a_developed_flow() {
+    let dir = std::env::temp_dir().join(format!("sphlab_bench_from_{}", std::process::id()));
+    let (code, _, stderr) = sphlab(&[
+        "bench",
+        "dam_break",
+        "--dx-list",
+        "0.02",
+        "--from",
+        "0.2",
+        "--steps",
+        "5",
+        "--warmup",
+        "2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stderr.contains("advancing to t = 0.2 s"), "{stderr}");
+    let text = std::fs::read_to_string(dir.join("bench.json")).expect("bench.json written");
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let configs = v["configs"].as_array().unwrap();
+    assert_eq!(configs.len(), 2);
+    for c in configs {
+        let t0 = c["t_start"].as_f64().unwrap();
+        assert!(t0 > 0.2 && t0 < 0.21, "measured from t = {t0}");
+    }
+    assert_eq!(configs[0]["t_start"], configs[1]["t_start"]);
+    assert_eq!(configs[0]["pairs"], configs[1]["pairs"]);
+    std::fs::remove_dir_all(dir).ok();
+}
+
 #[test]
 fn bad_bench_arguments_exit_2_with_one_line() {
     for args in [
@@ -106,6 +139,9 @@ fn bad_bench_arguments_exit_2_with_one_line() {
         &["bench", "--steps", "0"],
         &["bench", "--steps", "-3"],
         &["bench", "--threads-list", "0"],
+        &["bench", "--from", "-1"],
+        &["bench", "--from", "soon"],
+        &["bench", "--from", "100"],
         &["bench", "no_such_case"],
     ] {
         let (code, _, stderr) = sphlab(args);
