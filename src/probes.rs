@@ -133,7 +133,7 @@ impl<K: Kernel> Field<'_, K> {
     /// Shepard interpolation of the pressure of fluid and wall particles.
     fn pressure(&self, x: DVec2) -> f64 {
         let s = self.sim;
-        let (pf, pw) = self.sums(x, |f| s.fluid.p[f], |w| s.walls.state[w].p);
+        let (pf, pw) = self.sums(x, |f| s.pressure(f), |w| s.walls.state[w].p);
         let (vf, vw) = self.sums(x, |_| 1.0, |_| 1.0);
         if vf + vw > 0.0 {
             (pf + pw) / (vf + vw)

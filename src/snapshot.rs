@@ -78,7 +78,7 @@ impl Snapshot {
             dt: sim.dt,
             pos: sim.fluid.pos.clone(),
             vel: sim.fluid.vel.clone(),
-            pressure: sim.fluid.p.clone(),
+            pressure: sim.pressures(),
             density: sim.fluid.rho.clone(),
             max_density_error: sim.stats.max_density_error,
         }

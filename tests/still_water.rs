@@ -26,7 +26,7 @@ fn still_water_stays_at_rest_with_hydrostatic_pressure() {
     let layers = (depth / dx).round() as usize;
     let mut sum = vec![(0.0, 0.0, 0usize); layers + 2];
     let fluid = &out.sim.fluid;
-    for (x, p) in fluid.pos.iter().zip(&fluid.p) {
+    for (x, p) in fluid.pos.iter().zip(&out.sim.pressures()) {
         let k = ((x.y / dx).floor().max(0.0) as usize).min(layers + 1);
         sum[k].0 += x.y;
         sum[k].1 += p;

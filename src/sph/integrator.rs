@@ -13,7 +13,7 @@
 //! Euler for sound waves and grow without bound.
 
 use super::effects::{BodyForce, Tait};
-use super::neighbours::{CellGrid, Extent, permute, vec_bytes};
+use super::neighbours::{CellGrid, Extent, permute, permute_ids, permute_pair, vec_bytes};
 use super::particles::{Fluid, Rates, WallState, Walls};
 use super::scheme::{self, Neighbourhood, PairEffects, Scheme};
 use super::timing::{Phase, PhaseTimes, StepClock};
@@ -96,9 +96,8 @@ pub struct Simulation {
     scheme: Box<dyn Scheme>,
     rates: Rates,
     nb: Neighbourhood,
-    scratch_vec: Vec<DVec2>,
-    scratch_f64: Vec<f64>,
-    scratch_u32: Vec<u32>,
+    /// Permutation buffer of the re-sort.
+    scratch: Vec<DVec2>,
 }
 
 impl Simulation {
@@ -114,7 +113,6 @@ impl Simulation {
         permute(&mut walls.mass, &order, &mut sf);
         walls.state = vec![WallState::at_rest(config.eos.rho0); walls.len()];
         let n = fluid.len();
-        fluid.p = vec![0.0; n];
         fluid.p_term = vec![0.0; n];
         // Set-up grew these by pushing; from here on they never change length.
         for v in [&mut fluid.pos, &mut fluid.vel, &mut walls.pos] {
@@ -144,9 +142,7 @@ impl Simulation {
                 drho: vec![0.0; n],
             },
             nb: Neighbourhood::new(support, LIST_SKIN * support),
-            scratch_vec: sv,
-            scratch_f64: sf,
-            scratch_u32: Vec::new(),
+            scratch: sv,
         };
         sim.rebuild_neighbours();
         sim.forces();
@@ -210,16 +206,24 @@ impl Simulation {
             fluid: vec_bytes(&f.pos)
                 + vec_bytes(&f.vel)
                 + vec_bytes(&f.rho)
-                + vec_bytes(&f.p)
                 + vec_bytes(&f.p_term)
                 + vec_bytes(&f.id),
             walls: vec_bytes(&w.pos) + vec_bytes(&w.mass) + vec_bytes(&w.state),
             rates: vec_bytes(&self.rates.acc) + vec_bytes(&self.rates.drho),
             neighbours: self.nb.heap_bytes(),
-            scratch: vec_bytes(&self.scratch_vec)
-                + vec_bytes(&self.scratch_f64)
-                + vec_bytes(&self.scratch_u32),
+            scratch: vec_bytes(&self.scratch),
         }
+    }
+
+    /// Each fluid particle's pressure from the equation of state at its current density.
+    pub fn pressures(&self) -> Vec<f64> {
+        let eos = self.config.eos;
+        self.fluid.rho.iter().map(|&r| eos.pressure(r)).collect()
+    }
+
+    /// Fluid particle i's pressure from the equation of state at its current density.
+    pub fn pressure(&self, i: usize) -> f64 {
+        self.config.eos.pressure(self.fluid.rho[i])
     }
 
     /// dv/dt and dρ/dt of the current state's last evaluation.
@@ -345,13 +349,13 @@ impl Simulation {
     pub fn rebuild_neighbours(&mut self) {
         let f = &mut self.fluid;
         let order = self.nb.sort(&f.pos);
-        permute(&mut f.pos, order, &mut self.scratch_vec);
-        permute(&mut f.vel, order, &mut self.scratch_vec);
-        permute(&mut self.rates.acc, order, &mut self.scratch_vec);
-        permute(&mut f.rho, order, &mut self.scratch_f64);
-        permute(&mut f.p, order, &mut self.scratch_f64);
-        permute(&mut self.rates.drho, order, &mut self.scratch_f64);
-        permute(&mut f.id, order, &mut self.scratch_u32);
+        // One scratch vector of pairs serves every field: scalars go through it two at a time.
+        let s = &mut self.scratch;
+        permute(&mut f.pos, order, s);
+        permute(&mut f.vel, order, s);
+        permute(&mut self.rates.acc, order, s);
+        permute_pair(&mut f.rho, &mut self.rates.drho, order, s);
+        permute_ids(&mut f.id, order, s);
         self.nb.build_lists(&f.pos, &self.walls.pos);
     }
 

@@ -182,6 +182,29 @@ pub fn permute<T: Copy + Send + Sync>(data: &mut [T], order: &[u32], scratch: &m
     data.copy_from_slice(scratch);
 }
 
+/// [`permute`] for two scalar fields at once, through a scratch of pairs (one buffer for all of
+/// a re-sort's fields: memory the solver keeps per particle).
+pub fn permute_pair(a: &mut [f64], b: &mut [f64], order: &[u32], scratch: &mut Vec<DVec2>) {
+    order
+        .par_iter()
+        .map(|&i| DVec2::new(a[i as usize], b[i as usize]))
+        .collect_into_vec(scratch);
+    for ((a, b), s) in a.iter_mut().zip(b.iter_mut()).zip(scratch.iter()) {
+        (*a, *b) = (s.x, s.y);
+    }
+}
+
+/// [`permute`] for particle ids, through the same scratch (a u32 is exact in an f64).
+pub fn permute_ids(ids: &mut [u32], order: &[u32], scratch: &mut Vec<DVec2>) {
+    order
+        .par_iter()
+        .map(|&i| DVec2::new(f64::from(ids[i as usize]), 0.0))
+        .collect_into_vec(scratch);
+    for (id, s) in ids.iter_mut().zip(scratch.iter()) {
+        *id = s.x as u32;
+    }
+}
+
 /// Bytes a vector holds: its capacity, not its length.
 pub fn vec_bytes<T>(v: &Vec<T>) -> usize {
     v.capacity() * std::mem::size_of::<T>()

@@ -9,10 +9,10 @@ pub struct Fluid {
     pub pos: Vec<DVec2>,
     pub vel: Vec<DVec2>,
     pub rho: Vec<f64>,
-    /// Pressure from the equation of state, refreshed before each force evaluation.
-    pub p: Vec<f64>,
-    /// p/ρ², the pressure term of the momentum equation, refreshed with p (it is only read by
-    /// the force pass, so a re-sort does not carry it along).
+    /// p/ρ² with p from the equation of state, the pressure term of the momentum equation,
+    /// refreshed before each force evaluation (it is only read by the force pass, so a re-sort
+    /// does not carry it along). The pressure itself is not stored: whoever needs it takes it
+    /// from ρ ([`crate::sph::Simulation::pressures`]), which also keeps it current.
     pub p_term: Vec<f64>,
     /// Identity given at set-up, kept through the re-sorting by cell.
     pub id: Vec<u32>,

@@ -174,14 +174,10 @@ where
     fn pressures(&self, body: DVec2, nb: &Neighbourhood, fluid: &mut Fluid, walls: &mut Walls) {
         let eos = self.eos;
         fluid
-            .p
+            .p_term
             .par_iter_mut()
-            .zip(fluid.p_term.par_iter_mut())
             .zip(fluid.rho.par_iter())
-            .for_each(|((p, p_term), &rho)| {
-                *p = eos.pressure(rho);
-                *p_term = *p / (rho * rho);
-            });
+            .for_each(|(p_term, &rho)| *p_term = eos.pressure(rho) / (rho * rho));
         walls::extrapolate(&self.kernel, self.support2, &eos, body, nb, fluid, walls);
     }
 

@@ -35,7 +35,8 @@ pub fn extrapolate<K: Kernel>(
             if r2 < support2 {
                 let w = kernel.w(r2.sqrt());
                 sum_w += w;
-                sum_pw += fluid.p[f] * w;
+                // The pressure the equation of state gave the force pass, recomputed.
+                sum_pw += eos.pressure(fluid.rho[f]) * w;
                 sum_rho_r += fluid.rho[f] * w * r;
                 sum_v += fluid.vel[f] * w;
             }
