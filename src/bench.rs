@@ -18,7 +18,6 @@ use crate::probes::ProbeSet;
 use crate::sph::{Phase, PhaseTimes, Simulation};
 use serde::Serialize;
 use std::fmt::Write as _;
-use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -439,13 +438,7 @@ fn developed(case: &Case, t: f64) -> Result<SolverState, (u8, String)> {
     let mut sim = case.build();
     let health = Health::new(case, &sim);
     // A break (dt collapsed) is reported by the check below.
-    let _ = sim.advance_to(t, |s| {
-        if health.time_step_collapsed(s) {
-            ControlFlow::Break(())
-        } else {
-            ControlFlow::Continue(())
-        }
-    });
+    let _ = sim.advance_to(t, |s| health.stop_if_collapsed(s));
     health
         .check(&sim)
         .map_err(|m| (1, format!("{}: at t = {:.6} s: {m}", case.name(), sim.t)))?;

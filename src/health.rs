@@ -7,6 +7,7 @@ use crate::case::setup::Domain;
 use crate::checkpoint::HealthState;
 use crate::sph::Simulation;
 use glam::DVec2;
+use std::ops::ControlFlow;
 
 pub struct Health {
     limits: HealthSpec,
@@ -72,6 +73,16 @@ impl Health {
     /// every step, which a run must, since a collapsing dt may never reach the next output time.
     pub fn time_step_collapsed(&self, sim: &Simulation) -> bool {
         sim.dt < self.limits.min_dt_fraction * self.dt_start || sim.dt.is_nan()
+    }
+
+    /// For a stepping loop's `after_step`: break as soon as dt collapses, so that [`Health::check`]
+    /// can say why instead of the loop crawling on.
+    pub fn stop_if_collapsed(&self, sim: &Simulation) -> ControlFlow<()> {
+        if self.time_step_collapsed(sim) {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
     }
 
     /// The first problem found, as a message that says what, where and what to try.

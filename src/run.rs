@@ -239,9 +239,7 @@ impl<'c> Runner<'c> {
         let flow = self.sim.advance_to(t, |s| {
             health.after_step(s);
             // A collapsing dt would take forever to reach t: stop now, the check below says why.
-            if health.time_step_collapsed(s) {
-                return ControlFlow::Break(());
-            }
+            health.stop_if_collapsed(s)?;
             progress(s)
         });
         let growth = self.health.energy_growth(&self.sim);

@@ -59,7 +59,7 @@ pub struct DensityExtreme {
 /// besides the allocator's and the process's overheads.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct MemoryUse {
-    /// Positions, velocities, densities, pressures and ids of the fluid.
+    /// Positions, velocities, densities, p/ρ² and ids of the fluid.
     pub fluid: usize,
     /// Wall particles: positions, masses, pressures, densities, ghost velocities.
     pub walls: usize,
@@ -217,8 +217,7 @@ impl Simulation {
 
     /// Each fluid particle's pressure from the equation of state at its current density.
     pub fn pressures(&self) -> Vec<f64> {
-        let eos = self.config.eos;
-        self.fluid.rho.iter().map(|&r| eos.pressure(r)).collect()
+        (0..self.fluid.len()).map(|i| self.pressure(i)).collect()
     }
 
     /// Fluid particle i's pressure from the equation of state at its current density.

@@ -54,7 +54,7 @@ pub trait Scheme: Send + Sync {
         self.pressures(body, nb, fluid, walls);
         self.accelerations(body, nb, fluid, walls, acc);
     }
-    /// The first part of [`Scheme::forces`]: fluid pressures from the equation of state, then wall
+    /// The first part of [`Scheme::forces`]: the fluid's p/ρ² from the equation of state, then wall
     /// pressures (and no-slip ghost velocities) extrapolated from the fluid.
     fn pressures(&self, body: DVec2, nb: &Neighbourhood, fluid: &mut Fluid, walls: &mut Walls);
     /// The second part of [`Scheme::forces`]: dv/dt of every fluid particle from the pressures.
@@ -189,6 +189,8 @@ where
         walls: &Walls,
         acc: &mut [DVec2],
     ) {
+        // The choice is made once per pass, outside the per-particle closure: deciding per
+        // particle made the force pass 5% slower.
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             nb.fluid_lists
@@ -214,6 +216,7 @@ where
         walls: &Walls,
         drho: &mut [f64],
     ) {
+        // As in `accelerations`: chosen once per pass.
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             nb.fluid_lists
