@@ -1,25 +1,38 @@
 //! A run that leaves its health limits stops with a message saying what, where and what to try,
 //! keeps the healthy part of its results on disk and exits non-zero.
 
+use std::path::PathBuf;
 use std::process::Command;
 
-#[test]
-fn leaving_the_density_band_stops_the_run_and_keeps_results() {
+/// Writes a shipped case with `from` replaced by `to` (which must occur in it) into a fresh
+/// temporary folder, named `tag`; returns the folder and the case file.
+fn edited_case(case: &str, from: &str, to: &str, tag: &str) -> (PathBuf, PathBuf) {
     let root = env!("CARGO_MANIFEST_DIR");
-    let text = std::fs::read_to_string(format!("{root}/cases/dam_break.toml")).unwrap();
-    // Static water is already compressed by ~0.5% at the bottom: a 0.6% band fails when the
-    // collapsing column first squeezes the corner, a few output intervals in.
+    let text = std::fs::read_to_string(format!("{root}/cases/{case}.toml")).unwrap();
     assert!(
-        text.contains("density_band = 0.3"),
-        "the case's band moved: update this test"
+        text.contains(from),
+        "{case} no longer has {from:?}: update this test"
     );
     let text = text
         .replace("file = \"data/", &format!("file = \"{root}/cases/data/"))
-        .replace("density_band = 0.3", "density_band = 0.006");
-    let dir = std::env::temp_dir().join(format!("sphlab_health_{}", std::process::id()));
+        .replace(from, to);
+    let dir = std::env::temp_dir().join(format!("sphlab_{tag}_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let case = dir.join("tight.toml");
-    std::fs::write(&case, text).unwrap();
+    let file = dir.join(format!("{tag}.toml"));
+    std::fs::write(&file, text).unwrap();
+    (dir, file)
+}
+
+#[test]
+fn leaving_the_density_band_stops_the_run_and_keeps_results() {
+    // Static water is already compressed by ~0.5% at the bottom: a 0.6% band fails when the
+    // collapsing column first squeezes the corner, a few output intervals in.
+    let (dir, case) = edited_case(
+        "dam_break",
+        "density_band = 0.3",
+        "density_band = 0.006",
+        "tight",
+    );
     let out = Command::new(env!("CARGO_BIN_EXE_sphlab"))
         .args([
             "run",
@@ -65,17 +78,7 @@ fn leaving_the_density_band_stops_the_run_and_keeps_results() {
 /// only checked at output times).
 #[test]
 fn a_collapsing_time_step_stops_the_run_at_once() {
-    let root = env!("CARGO_MANIFEST_DIR");
-    let text = std::fs::read_to_string(format!("{root}/cases/still_water.toml")).unwrap();
-    assert!(
-        text.contains("alpha = 0.1"),
-        "the case moved: update this test"
-    );
-    let text = text.replace("alpha = 0.1", "alpha = 1e300");
-    let dir = std::env::temp_dir().join(format!("sphlab_collapse_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let case = dir.join("viscous.toml");
-    std::fs::write(&case, text).unwrap();
+    let (dir, case) = edited_case("still_water", "alpha = 0.1", "alpha = 1e300", "viscous");
     let mut child = Command::new(env!("CARGO_BIN_EXE_sphlab"))
         .args(["run", case.to_str().unwrap(), "--until", "1.0"])
         .args(["--out", dir.join("out").to_str().unwrap()])
