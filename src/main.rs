@@ -102,8 +102,13 @@ enum Command {
                       as discs of diameter dx coloured by --color, walls in grey, a colour bar), \
                       sequence.png (those frames stacked, one shared colour range), the charts \
                       the case's probes allow (front.png and heights.png in the dam break's \
-                      nondimensional form, z/L and h/(2L) against T = t·sqrt(2g/L); \
-                      elevations.png with linear theory for sloshing; waves.png with linear wavemaker theory for a piston flume), probes.csv and run.json.\n\n\
+                      nondimensional form, z/L and h/(2L) against T = t·sqrt(2g/L), with \
+                      runup.png, the water's leading edge on a wall, backward_wave.png, the \
+                      wave travelling back from the far wall, and bubble.png, the air enclosed \
+                      by water, where the case has those probes; pressures.png, in p/(ρgH) \
+                      against T = t·sqrt(g/H) where the case has impact data; elevations.png \
+                      with linear theory for sloshing; waves.png with linear wavemaker theory \
+                      for a piston flume), probes.csv and run.json.\n\n\
                       Example: sphlab render dam_break --dx 0.0073 --times 0.2,0.4,0.6,0.8")]
     Render {
         /// Case file, or the name of a case in ./cases (e.g. dam_break).
@@ -160,7 +165,8 @@ enum Command {
                       --vary KNOB=a,b runs the values of one knob at one dx (the case's \
                       resolution.dx, or a single --dx-list value): kernel=cubic_spline,\
                       wendland_c2 (Wendland gets h/dx raised to 1.4 if below), \
-                      h_over_dx=1.2,1.5, cfl=0.25,0.15, body_speed=1.5,3.46,instant (the speed of moving gates \
+                      h_over_dx=1.2,1.5, cfl=0.25,0.15, sound_speed_factor=10,20 (c0 over the \
+                      case's max_speed), body_speed=1.5,3.46,instant (the speed of moving gates \
                       and pistons in m/s; instant removes them), or an effect the case may run \
                       without (see src/sph/effects/): density_diffusion=on,off, \
                       artificial_viscosity=on,off, laminar_viscosity=on,off.\n\n\
@@ -185,7 +191,8 @@ enum Command {
         #[arg(long, value_name = "DIR", default_value = "out/.study-cache")]
         cache: PathBuf,
         /// Run one knob at several values instead of several resolutions: KNOB=a,b with KNOB
-        /// one of kernel, h_over_dx, cfl, or a switchable effect (density_diffusion, ...).
+        /// one of kernel, h_over_dx, cfl, sound_speed_factor, body_speed, or a switchable
+        /// effect (density_diffusion, ...).
         #[arg(long, value_name = "KNOB=A,B")]
         vary: Option<String>,
         /// Worker threads [default: all cores]. Results are identical for any count.

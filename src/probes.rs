@@ -3,7 +3,7 @@
 //! so that an isolated droplet (whose fraction peaks well below 0.5) does not move a front.
 
 use crate::case::Case;
-use crate::case::schema::ProbeKind;
+use crate::case::schema::{FrontFrom, ProbeKind};
 use crate::sph::Simulation;
 use crate::sph::kernel::{Kernel, WithKernel};
 use glam::DVec2;
@@ -38,6 +38,13 @@ pub enum Probe {
     Surface { x: f64 },
     /// Kernel-weighted pressure at a point.
     Pressure { at: DVec2 },
+    /// A wall transducer: the mean over its face (these points) of the pressure the water next
+    /// to the wall implies there.
+    Transducer { face: Vec<DVec2> },
+    /// Smallest x from which the line at height y is wet up to the right wall.
+    BackFront { y: f64 },
+    /// Area of the air enclosed by water in a region, on a grid of square cells.
+    Bubble { region: [f64; 4], cell: f64 },
 }
 
 /// The probes of a case, in the order of its file.
@@ -58,16 +65,27 @@ impl ProbeSet {
         for p in &case.spec.probes {
             names.push(p.name.clone());
             probes.push(match p.kind {
-                ProbeKind::Front => Probe::Front {
-                    y: p.y.unwrap_or(0.5 * dx),
+                ProbeKind::Front => {
+                    let y = p.y.unwrap_or(0.5 * dx);
+                    match p.from.unwrap_or_default() {
+                        FrontFrom::Left => Probe::Front { y },
+                        FrontFrom::Right => Probe::BackFront { y },
+                    }
+                }
+                ProbeKind::Bubble => Probe::Bubble {
+                    region: p.region.unwrap_or_else(|| default_bubble_region(case)),
+                    cell: dx,
                 },
                 ProbeKind::Surface => Probe::Surface {
                     x: p.x.unwrap_or_default(),
                 },
                 ProbeKind::Pressure => {
-                    let [x, y] = p.at.unwrap_or_default();
-                    Probe::Pressure {
-                        at: DVec2::new(x, y),
+                    let at = DVec2::from(p.at.unwrap_or_default());
+                    match (p.diameter, case.transducer_normal(p)) {
+                        (Some(d), Some(n)) => Probe::Transducer {
+                            face: transducer_face(at, n, d, dx),
+                        },
+                        _ => Probe::Pressure { at },
                     }
                 }
             });
@@ -104,17 +122,71 @@ impl ProbeSet {
         let step = 0.25 * (sim.fluid.mass / sim.config().eos.rho0).sqrt();
         self.probes
             .iter()
-            .map(|p| match *p {
-                Probe::Front { y } => {
+            .map(|p| match p {
+                &Probe::Front { y } => {
                     last_crossing(0.0, self.width, step, |x| field.fraction(DVec2::new(x, y)))
                 }
-                Probe::Surface { x } => {
+                &Probe::Surface { x } => {
                     last_crossing(0.0, self.height, step, |y| field.fraction(DVec2::new(x, y)))
                 }
-                Probe::Pressure { at } => field.pressure(at),
+                &Probe::Pressure { at } => field.pressure(at),
+                &Probe::BackFront { y } => {
+                    first_dry_from(self.width, 0.0, step, |x| field.fraction(DVec2::new(x, y)))
+                }
+                &Probe::Bubble { region, cell } => field.enclosed_air(region, cell),
+                Probe::Transducer { face } => {
+                    let body = sim.body().at(sim.t);
+                    let sum: f64 = face.iter().map(|&x| field.wall_pressure(x, body)).sum();
+                    sum / face.len() as f64
+                }
             })
             .collect()
     }
+}
+
+/// Points spread evenly over a transducer's face (a segment of length `diameter` across the
+/// normal n at its centre), at least four and a quarter spacing apart at most: a real
+/// transducer integrates the pressure over its area.
+fn transducer_face(centre: DVec2, n: [f64; 2], diameter: f64, dx: f64) -> Vec<DVec2> {
+    let along = DVec2::from(n).normalize().perp();
+    let count = ((4.0 * diameter / dx).ceil() as usize).max(4);
+    (0..count)
+        .map(|k| centre + along * diameter * ((k as f64 + 0.5) / count as f64 - 0.5))
+        .collect()
+}
+
+/// The tank up to the highest water at t = 0: air is trapped where water falls back onto water,
+/// below that height.
+fn default_bubble_region(case: &Case) -> [f64; 4] {
+    let t = &case.spec.tank;
+    let top = case
+        .spec
+        .fluid_blocks
+        .iter()
+        .map(|b| b.y[1])
+        .fold(0.0, f64::max);
+    [0.0, t.width, 0.0, top.min(t.height)]
+}
+
+/// Walking from `from` towards `to`, the first s where f(s) falls below 0.5 (f ≥ 0.5 from
+/// `from` up to there), refined by linear interpolation; NaN where f(from) < 0.5 already; `to`
+/// where f never falls.
+fn first_dry_from(from: f64, to: f64, step: f64, f: impl Fn(f64) -> f64) -> f64 {
+    let n = ((from - to).abs() / step).ceil().max(1.0) as usize;
+    let at = |k: usize| from + (to - from) * k as f64 / n as f64;
+    let mut before = f(at(0));
+    if before < 0.5 {
+        return f64::NAN;
+    }
+    for k in 1..=n {
+        let c = f(at(k));
+        if c < 0.5 {
+            let frac = (before - 0.5) / (before - c);
+            return at(k - 1) + frac * (at(k) - at(k - 1));
+        }
+        before = c;
+    }
+    to
 }
 
 /// The largest s in [lo, hi] where f(s) ≥ 0.5, refined by linear interpolation between the
@@ -164,6 +236,104 @@ impl<K: Kernel> Field<'_, K> {
         }
     }
 
+    /// The area of air enclosed by water in `region`: on square cells of side `cell`, a cell is
+    /// solid where the walls fill half the kernel around its centre, water where the fluid
+    /// fraction is at least 0.5 (the free surface's definition), air otherwise; air connected
+    /// (through air, side by side) to the region's top edge is open air, the rest is enclosed.
+    fn enclosed_air(&self, [x0, x1, y0, y1]: [f64; 4], cell: f64) -> f64 {
+        let nx = ((x1 - x0) / cell).ceil().max(1.0) as usize;
+        let ny = ((y1 - y0) / cell).ceil().max(1.0) as usize;
+        let (wx, wy) = ((x1 - x0) / nx as f64, (y1 - y0) / ny as f64);
+        // Each particle spreads its kernel-weighted volume onto the cell centres within its
+        // support (a scatter over particles: far cheaper than a gather at every cell).
+        let (mut fluid, mut walls) = (vec![0.0; nx * ny], vec![0.0; nx * ny]);
+        let reach = self.support2.sqrt();
+        let spread = |grid: &mut [f64], x: DVec2, volume: f64| {
+            let range = |lo: f64, w: f64, n: usize, c: f64| {
+                let a = ((c - reach - lo) / w - 0.5).ceil().max(0.0) as usize;
+                let b = ((c + reach - lo) / w - 0.5).floor().min(n as f64 - 1.0);
+                (b >= 0.0).then_some(a..=b as usize)
+            };
+            let (Some(is), Some(js)) = (range(x0, wx, nx, x.x), range(y0, wy, ny, x.y)) else {
+                return;
+            };
+            for j in js {
+                let cy = y0 + (j as f64 + 0.5) * wy;
+                for i in is.clone() {
+                    let c = DVec2::new(x0 + (i as f64 + 0.5) * wx, cy);
+                    let r2 = (c - x).length_squared();
+                    if r2 < self.support2 {
+                        grid[j * nx + i] += volume * self.kernel.w(r2.sqrt());
+                    }
+                }
+            }
+        };
+        let s = self.sim;
+        for (x, rho) in s.fluid.pos.iter().zip(&s.fluid.rho) {
+            spread(&mut fluid, *x, s.fluid.mass / rho);
+        }
+        for (x, m) in s.walls.pos.iter().zip(&s.walls.mass) {
+            spread(&mut walls, *x, m / self.rho0);
+        }
+        let air: Vec<bool> = fluid
+            .iter()
+            .zip(&walls)
+            .map(|(&f, &w)| w < 0.5 && f / (1.0 - w).max(0.2) < 0.5)
+            .collect();
+        // Flood the open air from the top row.
+        let mut open = vec![false; nx * ny];
+        let mut stack: Vec<usize> = ((ny - 1) * nx..ny * nx).filter(|&k| air[k]).collect();
+        for &k in &stack {
+            open[k] = true;
+        }
+        while let Some(k) = stack.pop() {
+            let (i, j) = (k % nx, k / nx);
+            let neighbours = [
+                (i > 0).then(|| k - 1),
+                (i + 1 < nx).then(|| k + 1),
+                (j > 0).then(|| k - nx),
+                (j + 1 < ny).then(|| k + nx),
+            ];
+            for n in neighbours.into_iter().flatten() {
+                if air[n] && !open[n] {
+                    open[n] = true;
+                    stack.push(n);
+                }
+            }
+        }
+        let enclosed = air.iter().zip(&open).filter(|&(&a, &o)| a && !o).count();
+        enclosed as f64 * wx * wy
+    }
+
+    /// The pressure on a wall's face at x, as the wall boundary condition extrapolates it from
+    /// the water around (Adami, Hu & Adams 2012, eq. 27): p = Σ_f (p_f + ρ_f b·(x − x_f)) W /
+    /// Σ_f W with the body force b = g − a_tank; zero (the air's gauge pressure) where the face is
+    /// dry, i.e. where the fluid fraction is below the 0.5 that defines the free surface.
+    fn wall_pressure(&self, x: DVec2, body: DVec2) -> f64 {
+        let s = self.sim;
+        let nb = s.neighbourhood();
+        let (mut sum_w, mut sum_pw, mut sum_rho_r, mut fluid) = (0.0, 0.0, DVec2::ZERO, 0.0);
+        nb.for_each_fluid_near(x, |f| {
+            let r = x - s.fluid.pos[f];
+            let r2 = r.length_squared();
+            if r2 < self.support2 {
+                let w = self.kernel.w(r2.sqrt());
+                let rho = s.fluid.rho[f];
+                sum_w += w;
+                sum_pw += s.pressure(f) * w;
+                sum_rho_r += rho * w * r;
+                fluid += s.fluid.mass / rho * w;
+            }
+        });
+        let (_, walls) = self.sums(x, |_| 0.0, |_| 1.0);
+        let wet = fluid / (1.0 - walls).max(0.2) >= 0.5;
+        if wet && sum_w > 0.0 {
+            (sum_pw + body.dot(sum_rho_r)) / sum_w
+        } else {
+            0.0
+        }
+    }
+
     /// (Σ_f q_f V_f W, Σ_w q_w V_w W) at x.
     fn sums(&self, x: DVec2, qf: impl Fn(usize) -> f64, qw: impl Fn(usize) -> f64) -> (f64, f64) {
         let s = self.sim;
@@ -188,7 +358,21 @@ impl<K: Kernel> Field<'_, K> {
 
 #[cfg(test)]
 mod tests {
-    use super::last_crossing;
+    use super::{first_dry_from, last_crossing};
+
+    #[test]
+    fn first_dry_point_walking_left() {
+        // Wet from the right end (s = 1) down to a ramp that crosses 0.5 at s = 0.35.
+        let f = |s: f64| ((s - 0.3) / 0.1).clamp(0.0, 1.0);
+        assert!((first_dry_from(1.0, 0.0, 0.01, f) - 0.35).abs() < 1e-9);
+        // Dry at the start: no water against that end.
+        assert!(first_dry_from(1.0, 0.0, 0.01, |s| 1.0 - s).is_nan());
+        // Wet all the way.
+        assert_eq!(first_dry_from(1.0, 0.0, 0.01, |_| 1.0), 0.0);
+        // A separate body of water further on (s < 0.2) is not reached.
+        let g = |s: f64| f(s) + if s < 0.2 { 1.0 } else { 0.0 };
+        assert!((first_dry_from(1.0, 0.0, 0.01, g) - 0.35).abs() < 1e-9);
+    }
 
     #[test]
     fn crossing_of_a_step_profile() {

@@ -3,7 +3,7 @@
 mod common;
 
 use sphlab::run::RunOutput;
-use sphlab::theory::experiments::{Dataset, band, interpolate};
+use sphlab::theory::experiments::{Dataset, Scaling, band, interpolate};
 
 const L: f64 = 0.146;
 const G: f64 = 9.81;
@@ -103,7 +103,7 @@ fn left_wall_height_matches_martin_moyce(out: &RunOutput, dx: f64) {
         &common::root().join("cases/data/martin_moyce_1952_height_table6.csv"),
         "Martin & Moyce (1952), Table 6",
         "height_left",
-        None,
+        Scaling::Si,
     )
     .unwrap();
     let height: Vec<(f64, f64)> = out

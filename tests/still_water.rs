@@ -52,3 +52,61 @@ fn still_water_stays_at_rest_with_hydrostatic_pressure() {
     // Static water is compressed by rho0 g H / c0² ≈ 1% at the bottom; no more.
     assert!(out.summary.max_density_error < 0.03);
 }
+
+/// A wall transducer reads what the water presses on its face. At t = 0 the water is set up
+/// hydrostatic, so the transducers must read ρ0 g (H − y) on the side walls and ρ0 g H on the
+/// floor: 0.5% of the bottom pressure covers the kernel interpolation over a face of 2 spacings.
+/// Later the water's own pressure breathes by a few per cent (the still-water test's 2%
+/// bound); a transducer must follow it, so it is compared with the pressure interpolated in the
+/// middle of the tank at the same height, within 1% of the bottom pressure at every sample. A
+/// transducer above the water reads the air's gauge pressure, zero.
+#[test]
+fn transducers_read_hydrostatic_pressure() {
+    let probe = |name: &str, at: [f64; 2], diameter: &str| {
+        format!(
+            "\n[[probe]]\nname = \"{name}\"\nkind = \"pressure\"\nat = [{}, {}]\n{diameter}\n",
+            at[0], at[1]
+        )
+    };
+    let face = "diameter = 0.009";
+    let heights = [0.02, 0.05, 0.08];
+    let case = common::edited("still_water", |mut text| {
+        for (k, y) in heights.iter().enumerate() {
+            text += &probe(&format!("left{k}"), [0.0, *y], face);
+            text += &probe(&format!("right{k}"), [0.4, *y], face);
+            text += &probe(&format!("inside{k}"), [0.2, *y], "");
+        }
+        text += &probe("floor", [0.2, 0.0], face);
+        text += &probe("dry", [0.4, 0.16], face);
+        text
+    });
+    let out = common::run_case(&case, 0.3);
+    let (rho0, g, depth) = (1000.0, 9.81, 0.12);
+    let bottom = rho0 * g * depth;
+    let column = |name: &str| out.series.column(name).unwrap();
+    for (k, y) in heights.iter().enumerate() {
+        let hydrostatic = rho0 * g * (depth - y);
+        let inside = column(&format!("inside{k}"));
+        for side in ["left", "right"] {
+            let wall = column(&format!("{side}{k}"));
+            let (t0, p0) = wall[0];
+            assert_eq!(t0, 0.0);
+            assert!(
+                (p0 - hydrostatic).abs() < 0.005 * bottom,
+                "{side} wall at y = {y}, t = 0: {p0:.1} Pa, hydrostatic {hydrostatic:.1} Pa"
+            );
+            for (&(t, p), &(_, q)) in wall.iter().zip(&inside) {
+                assert!(
+                    (p - q).abs() < 0.01 * bottom,
+                    "{side} wall at y = {y}, t = {t}: {p:.1} Pa, inside {q:.1} Pa"
+                );
+            }
+        }
+    }
+    let (_, floor) = column("floor")[0];
+    assert!(
+        (floor - bottom).abs() < 0.005 * bottom,
+        "floor at t = 0: {floor:.1} Pa, hydrostatic {bottom:.1} Pa"
+    );
+    assert!(column("dry").iter().all(|&(_, p)| p == 0.0));
+}

@@ -5,7 +5,7 @@
 use super::schema::{LawKind, MotionSpec, ObstacleSpec, PlateSpec, RectSpec};
 use crate::sph::bodies::{Motion, Placement, Plate, Profile};
 use crate::sph::effects::Invalid;
-use crate::theory::experiments::Dataset;
+use crate::theory::experiments::{Dataset, Scaling};
 use glam::DVec2;
 
 /// A solid's shape at rest (t = 0).
@@ -198,7 +198,8 @@ pub fn motion(m: &MotionSpec, field: &str, data: &[(String, String)]) -> Result<
             let Some((_, text)) = data.iter().find(|(name, _)| name == file) else {
                 return bad("file", format!("{file} was not read with the case"));
             };
-            let set = Dataset::parse(text, file, "", "", None).map_err(|e| (f("file"), e))?;
+            let set =
+                Dataset::parse(text, file, "", "", Scaling::Si).map_err(|e| (f("file"), e))?;
             if let Some(w) = set.points.windows(2).find(|w| w[1].0 <= w[0].0) {
                 return bad(
                     "file",

@@ -14,6 +14,10 @@ const BUILT_IN: &[(&str, &str)] = &[
         include_str!("../../cases/dam_break_gate.toml"),
     ),
     (
+        "dam_break_impact",
+        include_str!("../../cases/dam_break_impact.toml"),
+    ),
+    (
         "dam_break_obstacle",
         include_str!("../../cases/dam_break_obstacle.toml"),
     ),
@@ -43,6 +47,22 @@ const BUILT_IN_DATA: &[(&str, &str)] = &[
     (
         "data/martin_moyce_1952_front_a1.125in.csv",
         include_str!("../../cases/data/martin_moyce_1952_front_a1.125in.csv"),
+    ),
+    (
+        "data/buchner_2002/buchner_2002_pressure_P1.csv",
+        include_str!("../../cases/data/buchner_2002/buchner_2002_pressure_P1.csv"),
+    ),
+    (
+        "data/buchner_2002/buchner_2002_pressure_P2.csv",
+        include_str!("../../cases/data/buchner_2002/buchner_2002_pressure_P2.csv"),
+    ),
+    (
+        "data/buchner_2002/marrone_2011_delta_sph_P1.csv",
+        include_str!("../../cases/data/buchner_2002/marrone_2011_delta_sph_P1.csv"),
+    ),
+    (
+        "data/buchner_2002/marrone_2011_delta_sph_P2.csv",
+        include_str!("../../cases/data/buchner_2002/marrone_2011_delta_sph_P2.csv"),
     ),
 ];
 

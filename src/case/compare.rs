@@ -3,6 +3,7 @@
 //! dam-break papers' nondimensional form.
 
 use super::Case;
+use super::schema::ProbeSpec;
 use crate::sph::bodies::{Motion, Profile};
 use crate::theory::sloshing::{LinearSloshing, SineSum, SineTerm};
 use crate::theory::waves::PistonWaves;
@@ -72,10 +73,17 @@ impl Case {
         })
     }
 
+    /// The normal into the water of a pressure probe's transducer face (None: a point probe).
+    pub fn transducer_normal(&self, p: &ProbeSpec) -> Option<[f64; 2]> {
+        p.diameter?;
+        p.normal
+            .or_else(|| super::tank_wall_normal(&self.spec.tank, p.at.unwrap_or_default()))
+    }
+
     /// The length L of the dam-break papers' nondimensional form (z/L against T = t·√(2g/L)):
     /// the experiments' `length_scale`, if the case's data are nondimensional.
     pub fn length_scale(&self) -> Option<f64> {
-        self.references.iter().find_map(|r| r.length_scale)
+        self.references.iter().find_map(|r| r.length_scale())
     }
 
     /// [`Case::length_scale`], else the width of the first water column: how a dam break without

@@ -8,7 +8,7 @@ pub mod schema;
 pub mod setup;
 
 use crate::sph::effects::{EffectInfo, Invalid, Numerics, positive};
-use crate::theory::experiments::Dataset;
+use crate::theory::experiments::{Dataset, Scaling};
 pub use schema::CaseFile;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -119,15 +119,27 @@ impl Case {
             let field = format!("reference[{k}].file");
             let text = read(&r.file).map_err(|m| err(&field, m))?;
             let name = path.parent().unwrap_or(Path::new(".")).join(&r.file);
-            let set = Dataset::parse(
+            let scaling = match (r.length_scale, r.pressure_scale) {
+                (Some(a), _) => Scaling::DamBreak { a },
+                (None, Some(height)) => Scaling::Impact {
+                    height,
+                    rho: spec.fluid.density,
+                },
+                (None, None) => Scaling::Si,
+            };
+            let set = Dataset::parse_column(
                 &text,
                 &name.display().to_string(),
+                r.column.as_deref(),
                 &r.label,
                 &r.probe,
-                r.length_scale,
+                scaling,
             )
             .map_err(|m| err(&field, m))?;
-            references.push(set);
+            references.push(Dataset {
+                numerical: r.numerical,
+                ..set
+            });
             if !data.iter().any(|(f, _)| f == &r.file) {
                 data.push((r.file.clone(), text));
             }
@@ -502,6 +514,7 @@ fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
             Front => ("y", p.y.is_some() || (p.x.is_none() && p.at.is_none())),
             Surface => ("x", p.x.is_some() && p.y.is_none() && p.at.is_none()),
             Pressure => ("at", p.at.is_some() && p.x.is_none() && p.y.is_none()),
+            Bubble => ("region", p.x.is_none() && p.y.is_none() && p.at.is_none()),
         };
         if !present {
             return Err(invalid(
@@ -512,6 +525,34 @@ fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
                 )
                 .to_lowercase(),
             ));
+        }
+        if p.from.is_some() && p.kind != Front {
+            return Err(invalid(
+                f("from"),
+                "only a front probe has a side it comes from",
+            ));
+        }
+        if let Some(r) = p.region {
+            let [x0, x1, y0, y1] = r;
+            if p.kind != Bubble {
+                return Err(invalid(
+                    f("region"),
+                    "only a bubble probe searches a region",
+                ));
+            }
+            let inside = |a: f64, b: f64, top: f64| {
+                a.is_finite() && b.is_finite() && 0.0 <= a && a < b && b <= top
+            };
+            if !(inside(x0, x1, t.width) && inside(y0, y1, t.height)) {
+                return Err(invalid(
+                    f("region"),
+                    format!(
+                        "{r:?} is not a rectangle [x_min, x_max, y_min, y_max] inside the tank \
+                         [0, {}] × [0, {}]",
+                        t.width, t.height
+                    ),
+                ));
+            }
         }
         if let Some(x) = p.x
             && !(0.0..=t.width).contains(&x)
@@ -535,6 +576,38 @@ fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
             return Err(invalid(
                 f("at"),
                 format!("[{x}, {y}] lies outside the tank"),
+            ));
+        }
+        if let Some(d) = p.diameter {
+            if p.kind != schema::ProbeKind::Pressure || !(d > 0.0 && d.is_finite()) {
+                return Err(invalid(
+                    f("diameter"),
+                    format!("a pressure probe's transducer needs a diameter > 0 [m], got {d}"),
+                ));
+            }
+            match p.normal {
+                Some(n) if !(n[0].is_finite() && n[1].is_finite() && n[0].hypot(n[1]) > 0.0) => {
+                    return Err(invalid(f("normal"), format!("{n:?} is not a direction")));
+                }
+                Some(_) => {}
+                None => {
+                    let at = p.at.unwrap_or_default();
+                    if tank_wall_normal(t, at).is_none() {
+                        return Err(invalid(
+                            f("normal"),
+                            format!(
+                                "the transducer at {at:?} is not on one tank wall (a corner or \
+                                 inside the tank): say which way its face looks, e.g. normal = \
+                                 [-1.0, 0.0] for a face looking left"
+                            ),
+                        ));
+                    }
+                }
+            }
+        } else if p.normal.is_some() {
+            return Err(invalid(
+                f("normal"),
+                "only a transducer (a pressure probe with a diameter) has a normal",
             ));
         }
         if let Some([x, y]) = p.at
@@ -582,8 +655,35 @@ fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
         if let Some(a) = r.length_scale {
             positive(&format!("reference[{k}].length_scale"), a)?;
         }
+        if let Some(h) = r.pressure_scale {
+            positive(&format!("reference[{k}].pressure_scale"), h)?;
+            if r.length_scale.is_some() {
+                return Err(invalid(
+                    format!("reference[{k}].pressure_scale"),
+                    "a dataset has one form: give length_scale or pressure_scale, not both",
+                ));
+            }
+        }
     }
     Ok(())
+}
+
+/// The normal into the water of the one tank wall whose face holds `at` (None: on no wall, or
+/// on a corner).
+pub fn tank_wall_normal(t: &schema::TankSpec, [x, y]: [f64; 2]) -> Option<[f64; 2]> {
+    let tol = 1e-9 * t.width.max(t.height);
+    let on = |a: f64, b: f64| (a - b).abs() <= tol;
+    let faces = [
+        (on(x, 0.0), [1.0, 0.0]),
+        (on(x, t.width), [-1.0, 0.0]),
+        (on(y, 0.0), [0.0, 1.0]),
+        (t.roof && on(y, t.height), [0.0, -1.0]),
+    ];
+    let mut touching = faces.iter().filter(|(hit, _)| *hit);
+    match (touching.next(), touching.next()) {
+        (Some(&(_, n)), None) => Some(n),
+        _ => None,
+    }
 }
 
 /// The `[study]` table: every listed dx must make a valid case on its own, so that a study
@@ -617,6 +717,22 @@ fn validate_study(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
     }
     if let Some(end) = study.theory_end {
         positive("study.theory_end", end)?;
+    }
+    if let Some(level) = study.load_rise
+        && !level.is_finite()
+    {
+        return Err(invalid(
+            "study.load_rise",
+            format!("{level} is not a number"),
+        ));
+    }
+    if let Some([a, b]) = study.load_peak
+        && !(a.is_finite() && b.is_finite() && a < b)
+    {
+        return Err(invalid(
+            "study.load_peak",
+            format!("[{a}, {b}] is not a window [T0, T1] with T0 < T1"),
+        ));
     }
     Ok(())
 }

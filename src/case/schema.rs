@@ -57,6 +57,12 @@ pub struct StudySpec {
     /// A sentence for the study's closing note: what limits the agreement with the reference.
     #[serde(default)]
     pub note: String,
+    /// Loads: the level (in the pressure data's units, e.g. ρgH) whose first crossing by each
+    /// pressure probe with data the study reports, against the data's.
+    pub load_rise: Option<f64>,
+    /// Loads: the window [T0, T1] (in the data's time units) whose peak each pressure probe
+    /// with data reports, against the data's.
+    pub load_peak: Option<[f64; 2]>,
 }
 
 /// Limits of the run-time health checks; a run that leaves them stops with a message.
@@ -249,8 +255,22 @@ pub enum ProbeKind {
     Front,
     /// Free-surface height: largest y where the fluid fraction crosses 0.5 along the line at x.
     Surface,
-    /// Pressure interpolated at a point.
+    /// Pressure interpolated at a point, or read by a wall transducer of a given `diameter`.
     Pressure,
+    /// Area of air enclosed by water (a cavity not connected to the open air) [m²].
+    Bubble,
+}
+
+/// Where a front probe's water comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FrontFrom {
+    /// The surge released from the left: the largest x where the line is wet.
+    #[default]
+    Left,
+    /// Water standing against the right wall: the smallest x from which the line is wet all
+    /// the way to that wall (a wave travelling back from it).
+    Right,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -261,10 +281,21 @@ pub struct ProbeSpec {
     pub kind: ProbeKind,
     /// Front probe: height of its horizontal line [m] (default: half a spacing above the floor).
     pub y: Option<f64>,
+    /// Front probe: the side its water comes from (default "left").
+    pub from: Option<FrontFrom>,
+    /// Bubble probe: the rectangle [x_min, x_max, y_min, y_max] searched for enclosed air [m]
+    /// (default: the tank up to twice the initial water height); air reaching its top edge is
+    /// open air.
+    pub region: Option<[f64; 4]>,
     /// Surface probe: position of its vertical line [m].
     pub x: Option<f64>,
-    /// Pressure probe: the point [x, y] in metres.
+    /// Pressure probe: the point [x, y] in metres (a transducer's centre, on a wall's face).
     pub at: Option<[f64; 2]>,
+    /// Pressure probe: a transducer of this diameter [m] on a wall's face, which reads the mean
+    /// pressure over its face instead of the pressure at one point.
+    pub diameter: Option<f64>,
+    /// Transducer: the face's normal, into the water; found by itself on a tank wall.
+    pub normal: Option<[f64; 2]>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -279,4 +310,13 @@ pub struct ReferenceSpec {
     /// The data are nondimensional: time as t·sqrt(2g/a), value as probe/a with this length a [m].
     /// Absent: the data are in seconds and metres.
     pub length_scale: Option<f64>,
+    /// The data are pressures as p/(ρ g H) against T = t·sqrt(g/H), with this height H [m] (the
+    /// impact papers' form); ρ is the fluid's density.
+    pub pressure_scale: Option<f64>,
+    /// The file's column to read, by its header name (default: a file of exactly two columns).
+    pub column: Option<String>,
+    /// Another code's result rather than a measurement: drawn as a dashed line, and left out of
+    /// the study's distance to the experiments.
+    #[serde(default)]
+    pub numerical: bool,
 }

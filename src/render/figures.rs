@@ -10,15 +10,17 @@
 //! - in a flume with a piston wavemaker ([`Case::piston_waves`]): `waves.png`, the surface
 //!   probes (gauges) as elevations against linear wavemaker theory, with the wave height each
 //!   measured against the theory's and the wavelength from their phases ([`wave_report`]);
-//! - `pressures.png`: the pressure probes (p/(ρgL) against T for a dam break, pascals against
-//!   seconds otherwise).
+//! - `pressures.png`: the pressure probes: in the impact papers' form, p/(ρgH) against
+//!   T = t·sqrt(g/H), where the case's pressure data are; p/(ρgL) against T for a dam break;
+//!   pascals against seconds otherwise.
 
 use super::chart::{Chart, Mark, PALETTE, Series};
 use crate::case::Case;
-use crate::case::schema::{ProbeKind, ProbeSpec};
+use crate::case::schema::{FrontFrom, ProbeKind, ProbeSpec};
 use crate::probes::ProbeSeries;
-use crate::theory::experiments::G;
+use crate::theory::experiments::{G, Scaling};
 use crate::theory::waves::{PistonWaves, fit_harmonic};
+use crate::util::stats::fit_line;
 use std::f64::consts::PI;
 
 /// A chart and the file it goes to.
@@ -40,7 +42,10 @@ pub fn figures(case: &Case, series: &ProbeSeries) -> Vec<Figure> {
     } else {
         out.extend(front(case, series));
         out.extend(heights(case, series));
+        out.extend(runup(case, series));
+        out.extend(backward_wave(case, series));
     }
+    out.extend(bubbles(case, series));
     out.extend(pressures(case, series));
     out
 }
@@ -53,12 +58,42 @@ fn sim_label(case: &Case, what: &str) -> String {
 /// (t, value) series in SI units.
 type Charted<'a> = (usize, &'a ProbeSpec, Vec<(f64, f64)>);
 
-/// The case's probes of one kind that the series holds.
-fn probes_of<'a>(case: &'a Case, series: &ProbeSeries, kind: ProbeKind) -> Vec<Charted<'a>> {
+/// Which chart a probe goes to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Panel {
+    /// The surge front (front probes from the left).
+    Front,
+    /// A wave travelling back from the right wall (front probes from the right).
+    BackWave,
+    /// Free-surface heights (surface probes inside the tank).
+    Heights,
+    /// The leading edge of the water on a side wall (surface probes on its face).
+    RunUp,
+    Pressures,
+    Bubbles,
+}
+
+impl Panel {
+    fn of(case: &Case, p: &ProbeSpec) -> Self {
+        let width = case.spec.tank.width;
+        let on_side_wall = |x: f64| x.abs() <= 1e-9 * width || (x - width).abs() <= 1e-9 * width;
+        match p.kind {
+            ProbeKind::Front if p.from == Some(FrontFrom::Right) => Panel::BackWave,
+            ProbeKind::Front => Panel::Front,
+            ProbeKind::Surface if on_side_wall(p.x.unwrap_or_default()) => Panel::RunUp,
+            ProbeKind::Surface => Panel::Heights,
+            ProbeKind::Pressure => Panel::Pressures,
+            ProbeKind::Bubble => Panel::Bubbles,
+        }
+    }
+}
+
+/// The case's probes of one chart that the series holds.
+fn probes_of<'a>(case: &'a Case, series: &ProbeSeries, panel: Panel) -> Vec<Charted<'a>> {
     case.spec
         .probes
         .iter()
-        .filter(|p| p.kind == kind)
+        .filter(|p| Panel::of(case, p) == panel)
         .filter_map(|p| Some((p, series.column(&p.name)?)))
         .enumerate()
         .map(|(k, (p, column))| (k, p, column))
@@ -69,6 +104,9 @@ fn probes_of<'a>(case: &'a Case, series: &ProbeSeries, kind: ProbeKind) -> Vec<C
 fn probe_label(p: &ProbeSpec) -> String {
     match (p.kind, p.x, p.at) {
         (ProbeKind::Surface, Some(x), _) => format!("{}, x = {x} m", p.name),
+        (ProbeKind::Pressure, _, Some([x, y])) if let Some(d) = p.diameter => {
+            format!("{}, {} mm transducer at ({x}, {y}) m", p.name, 1000.0 * d)
+        }
         (ProbeKind::Pressure, _, Some([x, y])) => format!("{}, ({x}, {y}) m", p.name),
         _ => p.name.clone(),
     }
@@ -98,7 +136,11 @@ fn datasets(
                 .into_iter()
                 .map(|(t, v)| scale(t, v))
                 .collect(),
-            mark: Mark::MARKERS[(first_marker + k) % Mark::MARKERS.len()],
+            mark: if d.numerical {
+                Mark::DashedLine
+            } else {
+                Mark::MARKERS[(first_marker + k) % Mark::MARKERS.len()]
+            },
             // The first two colours are the simulated lines'.
             color: PALETTE[2 + (first_marker + k) % (PALETTE.len() - 2)],
         })
@@ -110,13 +152,13 @@ fn datasets(
 fn with_data(
     case: &Case,
     series: &ProbeSeries,
-    kind: ProbeKind,
+    panel: Panel,
     scale: impl Fn(f64, f64) -> (f64, f64) + Copy,
     keep: impl Fn(&Series, (f64, f64)) -> bool,
 ) -> Vec<Series> {
     let mut all = Vec::new();
     let mut markers = 0;
-    for (k, p, column) in probes_of(case, series, kind) {
+    for (k, p, column) in probes_of(case, series, panel) {
         let sim = Series {
             label: sim_label(case, &probe_label(p)),
             points: column.into_iter().map(|(t, v)| scale(t, v)).collect(),
@@ -134,41 +176,168 @@ fn with_data(
     all
 }
 
-fn front(case: &Case, series: &ProbeSeries) -> Option<Figure> {
+/// The probes of one panel with their datasets in the dam-break papers' form, T = t·sqrt(2g/L)
+/// against value / scale(L); the datasets cut to `keep`.
+#[allow(clippy::too_many_arguments)]
+fn dam_break_chart(
+    case: &Case,
+    series: &ProbeSeries,
+    panel: Panel,
+    file: &'static str,
+    what: &str,
+    y_label: &str,
+    scale: impl Fn(f64) -> f64,
+    keep: impl Fn(&Series, (f64, f64)) -> bool,
+) -> Option<Figure> {
     let l = case.dam_break_length();
     let t_scale = (2.0 * G / l).sqrt();
-    let nondim = |t: f64, z: f64| (t * t_scale, z / l);
-    // Experiments in longer channels go on past the tank's end wall, and past the run's end:
-    // only the part this run can be compared with is drawn.
-    let z_end = case.spec.tank.width / l;
-    let keep = |sim: &Series, (t, z): (f64, f64)| {
-        let t_end = sim.points.last().map_or(0.0, |p| p.0);
-        t <= t_end * 1.02 && z <= z_end * 1.02
-    };
-    let all = with_data(case, series, ProbeKind::Front, nondim, keep);
+    let s = scale(l);
+    let nondim = |t: f64, v: f64| (t * t_scale, v / s);
+    let all = with_data(case, series, panel, nondim, keep);
     (!all.is_empty()).then(|| Figure {
-        file: "front.png",
+        file,
         chart: Chart {
-            title: format!("Surge front, {} (L = {l} m)", case.name()),
+            title: format!("{what}, {} (L = {l} m)", case.name()),
             x_label: "T = t·sqrt(2g/L)".into(),
-            y_label: "z/L".into(),
+            y_label: y_label.into(),
             series: all,
             ..Chart::default()
         },
     })
 }
 
+fn front(case: &Case, series: &ProbeSeries) -> Option<Figure> {
+    // Experiments in longer channels go on past the tank's end wall, and past the run's end:
+    // only the part this run can be compared with is drawn.
+    let z_end = case.spec.tank.width / case.dam_break_length();
+    let keep = |sim: &Series, (t, z): (f64, f64)| {
+        let t_end = sim.points.last().map_or(0.0, |p| p.0);
+        t <= t_end * 1.02 && z <= z_end * 1.02
+    };
+    let file = "front.png";
+    dam_break_chart(
+        case,
+        series,
+        Panel::Front,
+        file,
+        "Surge front",
+        "z/L",
+        |l| l,
+        keep,
+    )
+}
+
 fn heights(case: &Case, series: &ProbeSeries) -> Option<Figure> {
+    let (what, file) = ("Water heights", "heights.png");
+    dam_break_chart(
+        case,
+        series,
+        Panel::Heights,
+        file,
+        what,
+        "h/(2L)",
+        |l| 2.0 * l,
+        |_, _| true,
+    )
+}
+
+/// The seed paper's Fig. 7: the leading edge of the water on a side wall, h/(2L) against T.
+fn runup(case: &Case, series: &ProbeSeries) -> Option<Figure> {
+    let (what, file) = ("Water on the wall, leading edge", "runup.png");
+    dam_break_chart(
+        case,
+        series,
+        Panel::RunUp,
+        file,
+        what,
+        "h/(2L)",
+        |l| 2.0 * l,
+        |_, _| true,
+    )
+}
+
+/// The seed paper's Fig. 9 as a number: the air enclosed by water, A/L² against T.
+fn bubbles(case: &Case, series: &ProbeSeries) -> Option<Figure> {
+    let (what, file) = ("Air enclosed by water", "bubble.png");
+    dam_break_chart(
+        case,
+        series,
+        Panel::Bubbles,
+        file,
+        what,
+        "A/L^2",
+        |l| l * l,
+        |_, _| true,
+    )
+}
+
+/// The speed [m/s] of a front travelling back from the right wall: the least-squares slope of
+/// x(t) over the stretch of consecutive samples in which the front moves left furthest (it
+/// never steps back by more than W/50, and stays off the left wall, x > 0), from when it sets
+/// off. None when no stretch covers an eighth of the tank.
+pub fn backward_wave_speed(case: &Case, front: &[(f64, f64)]) -> Option<f64> {
+    let w = case.spec.tank.width;
+    let moving = |x: f64| x.is_finite() && x > 0.0;
+    let (mut best, mut start) = (None::<(usize, usize)>, None::<usize>);
+    let travel = |(a, b): (usize, usize)| front[a].1 - front[b].1;
+    for k in 0..=front.len() {
+        let continues = k < front.len()
+            && moving(front[k].1)
+            && start.is_some_and(|_| front[k].1 <= front[k - 1].1 + 0.02 * w);
+        if !continues {
+            if let Some(a) = start
+                && best.is_none_or(|b| travel((a, k - 1)) > travel(b))
+            {
+                best = Some((a, k - 1));
+            }
+            start = (k < front.len() && moving(front[k].1)).then_some(k);
+        }
+    }
+    let (a, b) = best.filter(|&r| travel(r) >= 0.125 * w)?;
+    // Where it stood before it set off (within W/50 of its first position) is not the run.
+    let set_off = (a..=b)
+        .rev()
+        .find(|&k| front[k].1 >= front[a].1 - 0.02 * w)
+        .unwrap_or(a);
+    let run = &front[set_off..=b];
+    (run.len() >= 3)
+        .then(|| fit_line(run).map(|(speed, _)| speed))
+        .flatten()
+}
+
+/// The seed paper's Fig. 8: the breaking wave travelling back from the right wall, x/L against
+/// T, with its speed.
+fn backward_wave(case: &Case, series: &ProbeSeries) -> Option<Figure> {
     let l = case.dam_break_length();
     let t_scale = (2.0 * G / l).sqrt();
-    let nondim = |t: f64, h: f64| (t * t_scale, h / (2.0 * l));
-    let all = with_data(case, series, ProbeKind::Surface, nondim, |_, _| true);
+    let mut all = Vec::new();
+    for (k, p, column) in probes_of(case, series, Panel::BackWave) {
+        let speed = backward_wave_speed(case, &column).map_or(String::new(), |u| {
+            format!(
+                ", speed {:.2} m/s = {:.2} sqrt(2gL)",
+                u,
+                u / (2.0 * G * l).sqrt()
+            )
+        });
+        all.push(Series {
+            label: sim_label(
+                case,
+                &format!("{}, y = {} m{speed}", p.name, p.y.unwrap_or(0.0)),
+            ),
+            points: column
+                .into_iter()
+                .map(|(t, x)| (t * t_scale, x / l))
+                .collect(),
+            mark: Mark::Line,
+            color: sim_color(k),
+        });
+    }
     (!all.is_empty()).then(|| Figure {
-        file: "heights.png",
+        file: "backward_wave.png",
         chart: Chart {
-            title: format!("Water heights, {} (L = {l} m)", case.name()),
+            title: format!("Wave travelling back, {} (L = {l} m)", case.name()),
             x_label: "T = t·sqrt(2g/L)".into(),
-            y_label: "h/(2L)".into(),
+            y_label: "x/L".into(),
             series: all,
             ..Chart::default()
         },
@@ -214,7 +383,7 @@ fn elevations(case: &Case, series: &ProbeSeries) -> Option<Figure> {
     let mm = |t: f64, y: f64| (t, 1000.0 * (y - depth));
     let mut all = Vec::new();
     let mut markers = 0;
-    for (k, p, column) in probes_of(case, series, ProbeKind::Surface) {
+    for (k, p, column) in probes_of(case, series, Panel::Heights) {
         let Some(x) = p.x else { continue };
         all.extend(with_theory(
             k,
@@ -281,7 +450,7 @@ pub fn wave_report(case: &Case, series: &ProbeSeries) -> Option<WaveReport> {
     };
     let mut gauges = Vec::new();
     let mut columns = Vec::new();
-    for (_, p, column) in probes_of(case, series, ProbeKind::Surface) {
+    for (_, p, column) in probes_of(case, series, Panel::Heights) {
         let Some(x) = p.x else { continue };
         let window = theory.clean_window(x, end);
         gauges.push(Gauge {
@@ -325,7 +494,7 @@ fn waves(case: &Case, series: &ProbeSeries) -> Option<Figure> {
     let theory = report.theory;
     let depth = theory.depth;
     let mut all = Vec::new();
-    for (k, p, column) in probes_of(case, series, ProbeKind::Surface) {
+    for (k, p, column) in probes_of(case, series, Panel::Heights) {
         let Some(x) = p.x else { continue };
         let measured = report
             .gauges
@@ -369,43 +538,47 @@ fn pressures(case: &Case, series: &ProbeSeries) -> Option<Figure> {
         } else {
             G
         };
-    let all = if case.linear_theory().is_none() {
+    // The form of the case's pressure data, if it has any; else a dam break's, else SI.
+    let impact = case.references.iter().find_map(|d| match d.scaling {
+        s @ Scaling::Impact { height, .. } => Some((s, height)),
+        _ => None,
+    });
+    let (all, title, x_label, y_label) = if let Some((scaling, height)) = impact {
+        let nondim = move |t: f64, p: f64| scaling.nondimensional(t, p);
+        (
+            with_data(case, series, Panel::Pressures, nondim, |_, _| true),
+            format!("Wall pressures, {} (H = {height} m)", case.name()),
+            "T = t·sqrt(g/H)",
+            "p/(rho g H)",
+        )
+    } else if case.linear_theory().is_none() {
         let l = case.dam_break_length();
         let t_scale = (2.0 * G / l).sqrt();
         let nondim = move |t: f64, p: f64| (t * t_scale, p / (rho_g * l));
         (
-            with_data(case, series, ProbeKind::Pressure, nondim, |_, _| true),
-            Some(l),
+            with_data(case, series, Panel::Pressures, nondim, |_, _| true),
+            format!("Pressures, {} (L = {l} m)", case.name()),
+            "T = t·sqrt(2g/L)",
+            "p/(rho g L)",
         )
     } else {
         let si = |t: f64, p: f64| (t, p);
         (
-            with_data(case, series, ProbeKind::Pressure, si, |_, _| true),
-            None,
+            with_data(case, series, Panel::Pressures, si, |_, _| true),
+            format!("Pressures, {}", case.name()),
+            "t [s]",
+            "p [Pa]",
         )
     };
-    let (all, l) = all;
     if all.is_empty() {
         return None;
     }
-    let (title, x_label, y_label) = match l {
-        Some(l) => (
-            format!("Pressures, {} (L = {l} m)", case.name()),
-            "T = t·sqrt(2g/L)".to_string(),
-            "p/(rho g L)".to_string(),
-        ),
-        None => (
-            format!("Pressures, {}", case.name()),
-            "t [s]".to_string(),
-            "p [Pa]".to_string(),
-        ),
-    };
     Some(Figure {
         file: "pressures.png",
         chart: Chart {
             title,
-            x_label,
-            y_label,
+            x_label: x_label.to_string(),
+            y_label: y_label.to_string(),
             series: all,
             ..Chart::default()
         },
@@ -436,6 +609,26 @@ mod tests {
                 .collect(),
             times,
         }
+    }
+
+    #[test]
+    fn the_backward_wave_speed_is_that_of_its_longest_run_left() {
+        let case = Case::load(std::path::Path::new("cases/dam_break.toml")).unwrap();
+        let w = case.spec.tank.width;
+        // Standing against the wall, then a run left at 1 m/s over 0.3 m with a step back
+        // smaller than W/50 in it, then wet all the way (0) and back at the wall.
+        let mut front: Vec<(f64, f64)> = (0..10).map(|k| (0.01 * k as f64, 0.9 * w)).collect();
+        front.extend((1..=30).map(|k| {
+            let t = 0.09 + 0.01 * k as f64;
+            let wobble = if k == 15 { 0.005 } else { 0.0 };
+            (t, 0.9 * w - (t - 0.09) + wobble)
+        }));
+        front.extend([(0.41, 0.0), (0.42, 0.95 * w), (0.43, 0.95 * w)]);
+        let u = backward_wave_speed(&case, &front).unwrap();
+        assert!((u + 1.0).abs() < 0.01, "{u}");
+        // A front that never travels an eighth of the tank has no speed.
+        let still: Vec<(f64, f64)> = (0..10).map(|k| (0.01 * k as f64, 0.9 * w)).collect();
+        assert_eq!(backward_wave_speed(&case, &still), None);
     }
 
     #[test]

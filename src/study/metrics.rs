@@ -84,6 +84,30 @@ pub fn rms_difference(a: &[(f64, f64)], b: &[(f64, f64)], window: (f64, f64)) ->
     rms(&d)
 }
 
+/// The first time the series reaches `level`, interpolated linearly between the samples that
+/// straddle it: when a load first rises (None: it never does).
+pub fn first_crossing(series: &[(f64, f64)], level: f64) -> Option<f64> {
+    if series.first()?.1 >= level {
+        return Some(series[0].0);
+    }
+    series.windows(2).find_map(|w| {
+        let ((t0, v0), (t1, v1)) = (w[0], w[1]);
+        (v0 < level && v1 >= level).then(|| t0 + (t1 - t0) * (level - v0) / (v1 - v0))
+    })
+}
+
+/// The largest value within `window` and its time (None: no sample there).
+pub fn peak_in(series: &[(f64, f64)], window: (f64, f64)) -> Option<(f64, f64)> {
+    series
+        .iter()
+        .filter(|&&(t, v)| t >= window.0 && t <= window.1 && v.is_finite())
+        .copied()
+        .fold(None, |best: Option<(f64, f64)>, p| match best {
+            Some(b) if b.1 >= p.1 => Some(b),
+            _ => Some(p),
+        })
+}
+
 /// Observed order of convergence between two resolutions with errors e1 at dx1 and e2 at dx2:
 /// e ∝ dx^p gives p = ln(e1/e2) / ln(dx1/dx2). None when it is undefined (an error of zero,
 /// equal spacings).
@@ -166,6 +190,17 @@ mod tests {
             .collect();
         assert_eq!(rms_difference(&a, &c, (1.0, 2.0)), Some(0.0));
         assert_eq!(rms_difference(&a, &c, (5.0, 6.0)), None);
+    }
+
+    #[test]
+    fn first_crossing_and_peak() {
+        let s = [(0.0, 0.0), (1.0, 0.2), (2.0, 0.6), (3.0, 0.4), (4.0, 0.9)];
+        assert!(close(first_crossing(&s, 0.3).unwrap(), 1.25));
+        assert_eq!(first_crossing(&s, 0.0), Some(0.0));
+        assert_eq!(first_crossing(&s, 1.0), None);
+        assert_eq!(peak_in(&s, (0.5, 3.5)), Some((2.0, 0.6)));
+        assert_eq!(peak_in(&s, (0.0, 10.0)), Some((4.0, 0.9)));
+        assert_eq!(peak_in(&s, (5.0, 6.0)), None);
     }
 
     #[test]

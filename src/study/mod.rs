@@ -34,6 +34,8 @@ pub enum Knob {
     Kernel,
     HOverDx,
     Cfl,
+    /// c0 / max_speed, which sets the sound speed (and so the time step).
+    SoundSpeed,
     /// The speed of the moving bodies (a gate's lift speed), or `instant`: no such body at all.
     BodySpeed,
     Effect(&'static EffectInfo),
@@ -42,7 +44,13 @@ pub enum Knob {
 impl Knob {
     /// Every knob: the numerical ones, then the switchable effects of the registry.
     pub fn all() -> Vec<Knob> {
-        let mut knobs = vec![Knob::Kernel, Knob::HOverDx, Knob::Cfl, Knob::BodySpeed];
+        let mut knobs = vec![
+            Knob::Kernel,
+            Knob::HOverDx,
+            Knob::Cfl,
+            Knob::SoundSpeed,
+            Knob::BodySpeed,
+        ];
         knobs.extend(
             effects::REGISTRY
                 .iter()
@@ -57,6 +65,7 @@ impl Knob {
             Knob::Kernel => "kernel",
             Knob::HOverDx => "h_over_dx",
             Knob::Cfl => "cfl",
+            Knob::SoundSpeed => "sound_speed_factor",
             Knob::BodySpeed => "body_speed",
             Knob::Effect(e) => e.name,
         }
@@ -117,6 +126,13 @@ impl Knob {
                 let v = number()?;
                 let varied = case.with_spec(|s| s.time.cfl = v).map_err(bad)?;
                 (varied, label, spec.time.cfl == v)
+            }
+            Knob::SoundSpeed => {
+                let v = number()?;
+                let varied = case
+                    .with_spec(|s| s.fluid.sound_speed_factor = v)
+                    .map_err(bad)?;
+                (varied, label, spec.fluid.sound_speed_factor == v)
             }
             Knob::BodySpeed => {
                 body_speed(case, value).map_err(|e| format!("--vary {name}: {e}"))?

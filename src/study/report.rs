@@ -3,14 +3,14 @@
 //! run, the cost fit, and study.csv / study.md.
 
 use super::metrics::{
-    band_distance, band_max_distance, fit_power_law, mean_offset, observed_order, rms_difference,
-    rms_to_points,
+    band_distance, band_max_distance, first_crossing, fit_power_law, mean_offset, observed_order,
+    peak_in, rms_difference, rms_to_points,
 };
 use super::{Outcome, Plan};
 use crate::case::Case;
 use crate::case::schema::ProbeKind;
 use crate::probes::ProbeSeries;
-use crate::theory::experiments::G;
+use crate::theory::experiments::{G, Scaling};
 use std::fmt::Write as _;
 
 /// The units a probe is compared in.
@@ -20,6 +20,8 @@ pub enum Units {
     Nondimensional { length: f64 },
     /// Elevation above the still level in mm, against t in seconds (linear sloshing theory).
     ElevationMm { depth: f64 },
+    /// The impact papers' form: T = t·sqrt(g/H) and p/(ρ g H).
+    Impact { height: f64, rho: f64 },
     /// Seconds and metres (or pascals).
     Si,
 }
@@ -30,6 +32,7 @@ impl Units {
         match self {
             Units::Nondimensional { length } => (t * (2.0 * G / length).sqrt(), v / length),
             Units::ElevationMm { depth } => (t, 1000.0 * (v - depth)),
+            Units::Impact { height, rho } => Scaling::Impact { height, rho }.nondimensional(t, v),
             Units::Si => (t, v),
         }
     }
@@ -37,6 +40,7 @@ impl Units {
     pub fn time_label(self) -> &'static str {
         match self {
             Units::Nondimensional { .. } => "T = t·sqrt(2g/L)",
+            Units::Impact { .. } => "T = t·sqrt(g/H)",
             _ => "t [s]",
         }
     }
@@ -61,6 +65,10 @@ pub struct Target {
     /// How a larger value reads ("ahead of" for a front, "above" for a height).
     pub larger: &'static str,
     pub smaller: &'static str,
+    /// Loads (pressure probes with data): the level whose first crossing is reported.
+    pub rise_level: Option<f64>,
+    /// Loads: the window whose peak is reported.
+    pub peak_window: Option<(f64, f64)>,
 }
 
 /// What the case's probes are compared with: each probe that has experimental data; else, in a
@@ -73,20 +81,22 @@ pub fn targets(case: &Case, until: f64) -> Vec<Target> {
         let refs: Vec<_> = case
             .references
             .iter()
-            .filter(|r| r.probe == p.name)
+            .filter(|r| r.probe == p.name && !r.numerical)
             .collect();
         let Some(first) = refs.first() else {
             continue;
         };
-        let units = first
-            .length_scale
-            .map_or(Units::Si, |length| Units::Nondimensional { length });
+        let units = match first.scaling {
+            Scaling::DamBreak { a } => Units::Nondimensional { length: a },
+            Scaling::Impact { height, rho } => Units::Impact { height, rho },
+            Scaling::Si => Units::Si,
+        };
         // Data beyond the probe's line (a longer channel than this tank) or the run's end
         // cannot be compared.
         let reach = match p.kind {
             ProbeKind::Front => s.tank.width,
             ProbeKind::Surface => s.tank.height,
-            ProbeKind::Pressure => f64::INFINITY,
+            ProbeKind::Pressure | ProbeKind::Bubble => f64::INFINITY,
         };
         let datasets: Vec<(String, Vec<(f64, f64)>)> = refs
             .iter()
@@ -107,10 +117,12 @@ pub fn targets(case: &Case, until: f64) -> Vec<Target> {
         let symbol = match p.kind {
             ProbeKind::Front => "z".to_string(),
             ProbeKind::Surface => "h".to_string(),
-            ProbeKind::Pressure => p.name.clone(),
+            ProbeKind::Pressure | ProbeKind::Bubble => p.name.clone(),
         };
         let (quantity, unit) = match units {
             Units::Nondimensional { .. } => (format!("{symbol}/L"), format!("{symbol}/L")),
+            Units::Impact { .. } => (format!("{symbol}/(ρgH)"), "ρgH".to_string()),
+            _ if p.kind == ProbeKind::Pressure => (format!("{} [Pa]", p.name), "Pa".to_string()),
             _ => (format!("{} [m]", p.name), "m".to_string()),
         };
         out.push(Target {
@@ -131,6 +143,17 @@ pub fn targets(case: &Case, until: f64) -> Vec<Target> {
             } else {
                 "below"
             },
+            rise_level: s
+                .study
+                .as_ref()
+                .and_then(|st| st.load_rise)
+                .filter(|_| p.kind == ProbeKind::Pressure),
+            peak_window: s
+                .study
+                .as_ref()
+                .and_then(|st| st.load_peak)
+                .filter(|_| p.kind == ProbeKind::Pressure)
+                .map(|[a, b]| (a, b)),
         });
     }
     if !out.is_empty() {
@@ -158,6 +181,8 @@ pub fn targets(case: &Case, until: f64) -> Vec<Target> {
                 window: (0.0, theory_end),
                 larger: "above",
                 smaller: "below",
+                rise_level: None,
+                peak_window: None,
             });
         }
     }
@@ -176,6 +201,8 @@ pub fn targets(case: &Case, until: f64) -> Vec<Target> {
                 window: (0.0, until),
                 larger: "above",
                 smaller: "below",
+                rise_level: None,
+                peak_window: None,
             });
         }
     }
@@ -224,6 +251,10 @@ pub struct Errors {
     pub to_reference: Option<f64>,
     /// Observed order of convergence from this run's and the previous run's `to_reference`.
     pub order: Option<f64>,
+    /// Loads: when the probe first reaches the target's `rise_level`.
+    pub rise: Option<f64>,
+    /// Loads: the (time, value) of its peak in the target's `peak_window`.
+    pub peak: Option<(f64, f64)>,
 }
 
 impl Errors {
@@ -301,6 +332,8 @@ pub fn analyse<'a>(plan: &'a Plan, outcome: &'a Outcome) -> Analysis<'a> {
                             .and_then(|th| rms_difference(&sim, &th, target.window)),
                         to_reference,
                         order: None,
+                        rise: target.rise_level.and_then(|l| first_crossing(&sim, l)),
+                        peak: target.peak_window.and_then(|w| peak_in(&sim, w)),
                     }
                 })
                 .collect()
@@ -502,10 +535,16 @@ impl Analysis<'_> {
                     .map(|e| Cell::Num(f(&e[t]), digits))
                     .collect()
             };
+            // Several probes with data (P1, P2): say which probe a column is about.
+            let whose = if self.targets.len() > 1 {
+                format!("{} ", target.probe)
+            } else {
+                String::new()
+            };
             for (d, (label, _)) in target.datasets.iter().enumerate() {
                 col(
                     &format!("rms_{}_{}", target.probe, slug(label)),
-                    &format!("RMS to {label} [{q}]"),
+                    &format!("{whose}RMS to {label} [{q}]"),
                     err(&|e| e.data[d], 3),
                 );
             }
@@ -519,6 +558,25 @@ impl Analysis<'_> {
                     &format!("band_max_distance_{}", target.probe),
                     &format!("largest distance to the data band [{q}]"),
                     err(&|e| e.band_max, 3),
+                );
+            }
+            if let Some(level) = target.rise_level {
+                col(
+                    &format!("rise_{}", target.probe),
+                    &format!("{} first above {level} (T)", target.probe),
+                    err(&|e| e.rise, 3),
+                );
+            }
+            if let Some((a, b)) = target.peak_window {
+                col(
+                    &format!("peak_{}", target.probe),
+                    &format!("{} peak in T {a}-{b} [{q}]", target.probe),
+                    err(&|e| e.peak.map(|p| p.1), 3),
+                );
+                col(
+                    &format!("peak_time_{}", target.probe),
+                    &format!("{} peak at (T)", target.probe),
+                    err(&|e| e.peak.map(|p| p.0), 3),
                 );
             }
             if target.theory_x.is_some() {
@@ -856,6 +914,17 @@ impl Analysis<'_> {
                     target.units.time_label()
                 )
                 .unwrap(),
+                Units::Impact { height, .. } => writeln!(
+                    md,
+                    "- `{}` is compared in the impact papers' form, {} against {}, H = {height} \
+                     m. *RMS to* a dataset: root-mean-square of simulation − data at the data's \
+                     times, the simulation interpolated linearly to each; a pressure signal is \
+                     noisy, so this measures the level and timing of the load, not its peaks.",
+                    target.probe,
+                    target.quantity,
+                    target.units.time_label()
+                )
+                .unwrap(),
                 Units::ElevationMm { .. } => writeln!(
                     md,
                     "- `{}` is compared as the elevation above the still water level, in mm, \
@@ -870,6 +939,40 @@ impl Analysis<'_> {
                     target.probe
                 )
                 .unwrap(),
+            }
+            let data = target.datasets.first();
+            if let Some(level) = target.rise_level {
+                let measured = data
+                    .and_then(|(label, d)| Some((label, first_crossing(d, level)?)))
+                    .map_or(String::new(), |(label, t)| {
+                        format!("; {label} does at T = {}", significant(t, 3))
+                    });
+                writeln!(
+                    md,
+                    "- *first above {level}*: the first T at which `{}` reaches {level} {}, \
+                     interpolated between samples: when the load arrives{measured}.",
+                    target.probe, target.unit
+                )
+                .unwrap();
+            }
+            if let Some(w) = target.peak_window {
+                let measured = data
+                    .and_then(|(label, d)| Some((label, peak_in(d, w)?)))
+                    .map_or(String::new(), |(label, (t, p))| {
+                        format!(
+                            "; {label} peaks at {} at T = {}",
+                            significant(p, 3),
+                            significant(t, 3)
+                        )
+                    });
+                writeln!(
+                    md,
+                    "- *peak in T {}-{}*: the largest value of `{}` in that window and when \
+                     (the sample's raw value: the acoustic noise of weakly-compressible SPH \
+                     rides on it){measured}.",
+                    w.0, w.1, target.probe
+                )
+                .unwrap();
             }
             if target.datasets.len() >= 2 {
                 writeln!(

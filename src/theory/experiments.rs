@@ -1,5 +1,6 @@
 //! Experimental datasets (`cases/data/*.csv`): `#` comment lines that give the provenance, one
-//! header line, then two numeric columns (time, value), either in SI units or nondimensional.
+//! header line, then numeric columns: time and one value (two columns, or the column a case
+//! names), either in SI units or nondimensional.
 
 use std::path::Path;
 
@@ -15,40 +16,73 @@ pub struct Dataset {
     pub provenance: Vec<String>,
     /// (time, value) as stored in the file.
     pub points: Vec<(f64, f64)>,
-    /// Some(a): points are (t·sqrt(2g/a), value/a); None: seconds and metres.
-    pub length_scale: Option<f64>,
+    pub scaling: Scaling,
+    /// Another code's result, not a measurement.
+    pub numerical: bool,
+}
+
+/// How a dataset's numbers relate to seconds, metres and pascals.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Scaling {
+    /// Seconds, and the probe's own unit.
+    #[default]
+    Si,
+    /// The dam-break papers' form: (t·sqrt(2g/a), value/a) with the column width a [m].
+    DamBreak { a: f64 },
+    /// The impact papers' form: (t·sqrt(g/H), p/(ρ g H)) with the column height H [m].
+    Impact { height: f64, rho: f64 },
+}
+
+impl Scaling {
+    /// (time units per second, value units per SI unit): T = t·rate, value = v / scale.
+    pub fn factors(self) -> (f64, f64) {
+        match self {
+            Scaling::Si => (1.0, 1.0),
+            Scaling::DamBreak { a } => ((2.0 * G / a).sqrt(), a),
+            Scaling::Impact { height, rho } => ((G / height).sqrt(), rho * G * height),
+        }
+    }
+
+    /// A point in seconds and SI units in this form.
+    pub fn nondimensional(self, t: f64, v: f64) -> (f64, f64) {
+        let (rate, scale) = self.factors();
+        (t * rate, v / scale)
+    }
 }
 
 impl Dataset {
     /// Reads a dataset; the error says which line is wrong.
-    pub fn read(
-        path: &Path,
-        label: &str,
-        probe: &str,
-        length_scale: Option<f64>,
-    ) -> Result<Self, String> {
+    pub fn read(path: &Path, label: &str, probe: &str, scaling: Scaling) -> Result<Self, String> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        Self::parse(
-            &text,
-            &path.display().to_string(),
-            label,
-            probe,
-            length_scale,
-        )
+        Self::parse(&text, &path.display().to_string(), label, probe, scaling)
     }
 
-    /// Parses a dataset's text; `name` says where it came from in errors.
+    /// Parses a two-column dataset's text; `name` says where it came from in errors.
     pub fn parse(
         text: &str,
         name: &str,
         label: &str,
         probe: &str,
-        length_scale: Option<f64>,
+        scaling: Scaling,
+    ) -> Result<Self, String> {
+        Self::parse_column(text, name, None, label, probe, scaling)
+    }
+
+    /// Parses the time (first column) and the column headed `column` (None: the file must have
+    /// exactly two columns).
+    pub fn parse_column(
+        text: &str,
+        name: &str,
+        column: Option<&str>,
+        label: &str,
+        probe: &str,
+        scaling: Scaling,
     ) -> Result<Self, String> {
         let mut provenance = Vec::new();
         let mut points = Vec::new();
-        let mut header_seen = false;
+        // (index of the value column, number of columns), from the header line.
+        let mut layout: Option<(usize, usize)> = None;
         for (n, line) in text.lines().enumerate() {
             let line = line.trim();
             if let Some(comment) = line.strip_prefix('#') {
@@ -58,18 +92,45 @@ impl Dataset {
             if line.is_empty() {
                 continue;
             }
-            if !header_seen {
-                header_seen = true;
+            let Some((k, width)) = layout else {
+                let headers: Vec<&str> = line.split(',').map(str::trim).collect();
+                let k = match column {
+                    None => 1,
+                    Some(c) => {
+                        headers
+                            .iter()
+                            .skip(1)
+                            .position(|h| *h == c)
+                            .ok_or_else(|| {
+                                format!(
+                                    "{name}:{}: no column {c:?}; the header has {}",
+                                    n + 1,
+                                    headers.join(", ")
+                                )
+                            })?
+                            + 1
+                    }
+                };
+                layout = Some((k, if column.is_some() { headers.len() } else { 2 }));
                 continue;
+            };
+            let bad = || {
+                let count = if width == 2 {
+                    "two".to_string()
+                } else {
+                    format!("{width} comma-separated")
+                };
+                format!("{name}:{}: expected {count} numbers, found {line:?}", n + 1)
+            };
+            let cols: Vec<f64> = line
+                .split(',')
+                .map(|c| c.trim().parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|_| bad())?;
+            if cols.len() != width || !cols[0].is_finite() || !cols[k].is_finite() {
+                return Err(bad());
             }
-            let bad = || format!("{name}:{}: expected two numbers, found {line:?}", n + 1);
-            let mut cols = line.split(',').map(|c| c.trim().parse::<f64>());
-            match (cols.next(), cols.next(), cols.next()) {
-                (Some(Ok(a)), Some(Ok(b)), None) if a.is_finite() && b.is_finite() => {
-                    points.push((a, b))
-                }
-                _ => return Err(bad()),
-            }
+            points.push((cols[0], cols[k]));
         }
         if points.is_empty() {
             return Err(format!("{name}: no data rows"));
@@ -79,22 +140,26 @@ impl Dataset {
             probe: probe.to_string(),
             provenance,
             points,
-            length_scale,
+            scaling,
+            numerical: false,
         })
     }
 
-    /// The points in seconds and metres.
-    pub fn si_points(&self) -> Vec<(f64, f64)> {
-        match self.length_scale {
-            Some(a) => {
-                let t_scale = (2.0 * G / a).sqrt();
-                self.points
-                    .iter()
-                    .map(|&(t, v)| (t / t_scale, v * a))
-                    .collect()
-            }
-            None => self.points.clone(),
+    /// Some(a): the dataset is in the dam-break papers' form with column width a.
+    pub fn length_scale(&self) -> Option<f64> {
+        match self.scaling {
+            Scaling::DamBreak { a } => Some(a),
+            _ => None,
         }
+    }
+
+    /// The points in seconds and SI units.
+    pub fn si_points(&self) -> Vec<(f64, f64)> {
+        let (rate, scale) = self.scaling.factors();
+        self.points
+            .iter()
+            .map(|&(t, v)| (t / rate, v * scale))
+            .collect()
     }
 }
 
@@ -134,5 +199,32 @@ mod tests {
         assert_eq!(band(&[&a, &b], 1.0), Some((2.0, 4.0)));
         assert_eq!(band(&[&a, &b], 1.8), Some((2.0, 2.0)));
         assert_eq!(band(&[&a, &b], 3.0), None);
+    }
+
+    #[test]
+    fn a_named_column_of_a_wider_file() {
+        let text = "# provenance\nT,exp,sph\n1.0,0.5,0.6\n2.0,0.7,0.8\n";
+        let impact = Scaling::Impact {
+            height: 0.6,
+            rho: 1000.0,
+        };
+        let d = Dataset::parse_column(text, "f.csv", Some("sph"), "", "P1", impact).unwrap();
+        assert_eq!(d.points, vec![(1.0, 0.6), (2.0, 0.8)]);
+        assert_eq!(d.provenance, vec!["provenance".to_string()]);
+        // T = t·sqrt(g/H), p/(ρ g H).
+        let (t, p) = d.si_points()[0];
+        assert!((t - (0.6 / G).sqrt()).abs() < 1e-12);
+        assert!((p - 0.6 * 1000.0 * G * 0.6).abs() < 1e-9);
+        let missing = Dataset::parse_column(text, "f.csv", Some("vof"), "", "P1", impact);
+        assert!(
+            missing
+                .unwrap_err()
+                .contains("no column \"vof\"; the header has T, exp, sph")
+        );
+        // Without a column, a file must have exactly two.
+        assert!(Dataset::parse(text, "f.csv", "", "P1", Scaling::Si).is_err());
+        let short = "T,exp,sph\n1.0,0.5\n";
+        let err = Dataset::parse_column(short, "f.csv", Some("sph"), "", "P1", impact);
+        assert!(err.unwrap_err().contains("f.csv:2: expected 3"));
     }
 }

@@ -517,15 +517,20 @@ impl App {
             return Vec::new();
         };
         let probes = &l.case.spec.probes;
-        [ProbeKind::Front, ProbeKind::Surface, ProbeKind::Pressure]
-            .iter()
-            .map(|&kind| {
-                (0..probes.len())
-                    .filter(|&k| probes[k].kind == kind)
-                    .collect::<Vec<usize>>()
-            })
-            .filter(|g| !g.is_empty())
-            .collect()
+        [
+            ProbeKind::Front,
+            ProbeKind::Surface,
+            ProbeKind::Pressure,
+            ProbeKind::Bubble,
+        ]
+        .iter()
+        .map(|&kind| {
+            (0..probes.len())
+                .filter(|&k| probes[k].kind == kind)
+                .collect::<Vec<usize>>()
+        })
+        .filter(|g| !g.is_empty())
+        .collect()
     }
 
     /// The command whose effect the user is waiting for has been carried out by the worker:
@@ -619,6 +624,7 @@ mod tests {
             [
                 "dam_break",
                 "dam_break_gate",
+                "dam_break_impact",
                 "dam_break_obstacle",
                 "drop_on_pool",
                 "sloshing",

@@ -17,7 +17,7 @@ use super::colour::{BINS, ColourMode, DENSITY_GLYPHS};
 use super::worker::RunState;
 use crate::case::Case;
 use crate::case::catalogue::Source;
-use crate::case::schema::ProbeKind;
+use crate::case::schema::{FrontFrom, ProbeKind};
 use crate::render::ColorRange;
 use crate::snapshot::Snapshot;
 use crate::sph::effects::{self, EffectInfo};
@@ -407,7 +407,7 @@ pub struct GraphUnits {
 impl GraphUnits {
     pub fn of(case: &Case) -> Self {
         Self {
-            length_scale: case.references.iter().find_map(|r| r.length_scale),
+            length_scale: case.length_scale(),
             g: if case.gravity() > 0.0 {
                 case.gravity()
             } else {
@@ -429,6 +429,7 @@ impl GraphUnits {
             (Some(l), ProbeKind::Pressure) => v / (self.rho0 * self.g * l),
             (Some(l), ProbeKind::Surface) => v / (2.0 * l),
             (Some(l), ProbeKind::Front) => v / l,
+            (Some(l), ProbeKind::Bubble) => v / (l * l),
             (None, _) => v,
         }
     }
@@ -447,6 +448,8 @@ impl GraphUnits {
             (false, ProbeKind::Pressure) => "p [Pa]",
             (false, ProbeKind::Surface) => "height [m]",
             (false, ProbeKind::Front) => "front [m]",
+            (true, ProbeKind::Bubble) => "A/L²",
+            (false, ProbeKind::Bubble) => "bubble [m²]",
         }
     }
 }
@@ -503,7 +506,7 @@ fn graph_panel(f: &mut Frame, app: &App, area: Rect) {
     let reach = match kind {
         ProbeKind::Front => case.spec.tank.width,
         ProbeKind::Surface => case.spec.tank.height,
-        ProbeKind::Pressure => f64::INFINITY,
+        ProbeKind::Pressure | ProbeKind::Bubble => f64::INFINITY,
     };
     for (n, r) in case
         .references
@@ -858,11 +861,22 @@ pub fn effect_equation(case: &Case, effect: &EffectInfo) -> [String; 2] {
 
 fn probe_description(p: &crate::case::schema::ProbeSpec, dx: f64) -> String {
     match p.kind {
+        ProbeKind::Front if p.from == Some(FrontFrom::Right) => format!(
+            "{}: wave front travelling back from the right wall, the smallest x from which the \
+             line y = {:.4} m is wet up to that wall [m]",
+            p.name,
+            p.y.unwrap_or(0.5 * dx)
+        ),
         ProbeKind::Front => format!(
             "{}: surge front, the largest x where the water fraction crosses 0.5 along the line \
              y = {:.4} m [m]",
             p.name,
             p.y.unwrap_or(0.5 * dx)
+        ),
+        ProbeKind::Bubble => format!(
+            "{}: area of the air enclosed by water, where the water fraction is below 0.5 and \
+             not connected to the open air [m²]",
+            p.name
         ),
         ProbeKind::Surface => format!(
             "{}: free-surface height, the largest y where the water fraction crosses 0.5 along \
@@ -872,10 +886,18 @@ fn probe_description(p: &crate::case::schema::ProbeSpec, dx: f64) -> String {
         ),
         ProbeKind::Pressure => {
             let [x, y] = p.at.unwrap_or_default();
-            format!(
-                "{}: pressure at ({x}, {y}) m, kernel-interpolated [Pa]",
-                p.name
-            )
+            match p.diameter {
+                Some(d) => format!(
+                    "{}: a {} mm pressure transducer on the wall at ({x}, {y}) m, the mean \
+                     pressure over its face [Pa]",
+                    p.name,
+                    1000.0 * d
+                ),
+                None => format!(
+                    "{}: pressure at ({x}, {y}) m, kernel-interpolated [Pa]",
+                    p.name
+                ),
+            }
         }
     }
 }
@@ -1023,9 +1045,9 @@ mod tests {
         assert!(s.contains("Cases"), "{s}");
         for name in [
             "dam_break",
+            "dam_break_impact",
             "dam_break_obstacle",
             "drop_on_pool",
-            "sloshing",
         ] {
             assert!(s.contains(name), "{name} missing:\n{s}");
         }
@@ -1044,7 +1066,7 @@ mod tests {
         assert!(braille > 100, "few braille cells: {braille}\n{s}");
         // Graph: the front group, nondimensional axes, the legend below the chart, and no
         // experimental point beyond the tank's far wall (z/L = 4) stretching the axis.
-        assert!(s.contains("front · g: next"), "{s}");
+        assert!(s.contains("front, wave_back · g: next"), "{s}");
         assert!(s.contains("z/L"), "{s}");
         assert!(s.contains("━ front"), "{s}");
         assert!(s.contains("4.09"), "{s}");
@@ -1069,7 +1091,11 @@ mod tests {
         let mut app = running("dam_break", ColourMode::TrueColour);
         app.graph_group = 1;
         let (s, _) = screen(&app, 100, 30);
-        assert!(s.contains("height_left, height_right · g: next"), "{s}");
+        // The title is cut at the panel's width; the group is what counts.
+        assert!(
+            s.contains("┌ height_left, height_right, runup_right"),
+            "{s}"
+        );
         assert!(s.contains("h/(2L)"), "{s}");
         app.graph_group = 2;
         let (s, _) = screen(&app, 100, 30);

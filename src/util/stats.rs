@@ -8,6 +8,12 @@ pub fn fit_power_law(points: &[(f64, f64)]) -> Option<(f64, f64)> {
         .filter(|(x, y)| *x > 0.0 && *y > 0.0 && x.is_finite() && y.is_finite())
         .map(|&(x, y)| (x.ln(), y.ln()))
         .collect();
+    let (p, ln_c) = fit_line(&pts)?;
+    Some((p, ln_c.exp()))
+}
+
+/// Least-squares line y = a + b·x; returns (b, a). None with fewer than two distinct x.
+pub fn fit_line(pts: &[(f64, f64)]) -> Option<(f64, f64)> {
     let n = pts.len() as f64;
     let mx = pts.iter().map(|p| p.0).sum::<f64>() / n;
     let my = pts.iter().map(|p| p.1).sum::<f64>() / n;
@@ -16,8 +22,8 @@ pub fn fit_power_law(points: &[(f64, f64)]) -> Option<(f64, f64)> {
     if pts.len() < 2 || sxx <= 1e-12 {
         return None;
     }
-    let p = sxy / sxx;
-    Some((p, (my - p * mx).exp()))
+    let b = sxy / sxx;
+    Some((b, my - b * mx))
 }
 
 /// The median; NaN for no values.
