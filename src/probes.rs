@@ -325,7 +325,7 @@ impl<K: Kernel> Field<'_, K> {
                 fluid += s.fluid.mass / rho * w;
             }
         });
-        let (_, walls) = self.sums(x, |_| 0.0, |_| 1.0);
+        let walls = self.wall_sum(x, |_| 1.0);
         let wet = fluid / (1.0 - walls).max(0.2) >= 0.5;
         if wet && sum_w > 0.0 {
             (sum_pw + body.dot(sum_rho_r)) / sum_w
@@ -345,14 +345,20 @@ impl<K: Kernel> Field<'_, K> {
                 fluid += qf(f) * s.fluid.mass / s.fluid.rho[f] * self.kernel.w(r2.sqrt());
             }
         });
+        (fluid, self.wall_sum(x, qw))
+    }
+
+    /// Σ_w q_w V_w W at x.
+    fn wall_sum(&self, x: DVec2, qw: impl Fn(usize) -> f64) -> f64 {
+        let s = self.sim;
         let mut walls = 0.0;
-        nb.for_each_wall_near(x, |w| {
+        s.neighbourhood().for_each_wall_near(x, |w| {
             let r2 = (x - s.walls.pos[w]).length_squared();
             if r2 < self.support2 {
                 walls += qw(w) * s.walls.mass[w] / self.rho0 * self.kernel.w(r2.sqrt());
             }
         });
-        (fluid, walls)
+        walls
     }
 }
 
