@@ -3,7 +3,7 @@
 //! that could not be written, 2 bad input, 128 + the signal when one stopped a run: 130 for
 //! Ctrl-C, 129 for SIGHUP, 143 for SIGTERM).
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 use sphlab::case::{Case, catalogue};
 use sphlab::output::{RunSummary, write_results};
 use sphlab::render::pipeline::{self, RenderOptions};
@@ -145,6 +145,81 @@ enum Command {
         /// Worker threads [default: all cores]. Results are identical for any count.
         #[arg(long, allow_hyphen_values = true)]
         threads: Option<String>,
+        #[command(flatten)]
+        framing: Framing,
+    },
+    /// Run variants of a case (a knob's values, resolutions, or other case files of the same
+    /// tank) and set them side by side: compare.png, outlines.png and the probe charts.
+    #[command(long_about = "Run variants of a case and set them side by side.\n\n\
+                      Writes into OUT: compare.png (one row per --times entry, one column per \
+                      variant headed by what differs, one shared colour scale and colour bar, \
+                      axes in metres), outlines.png (at each time the free surface of every \
+                      variant, the fluid fraction's 0.5 iso-line that the probes use, in one \
+                      panel, one colour-blind-safe colour per variant), the probe charts of \
+                      `render` with every variant's curves over the experiments (front.png, \
+                      heights.png, pressures.png, ...), and study.csv and study.md (cost and \
+                      error of each variant, as `sphlab study` reports them).\n\n\
+                      The variants: --vary KNOB=a,b[,c...] (the knobs of `sphlab study`) at the \
+                      case's dx or --dx; --dx-list a,b (resolutions); or --cases A,B (case \
+                      files of the same tank, each at its own dx). Runs already done with the \
+                      same frame times are reused from --cache, which `sphlab study` shares.\n\n\
+                      Examples:\n  sphlab compare dam_break --vary density_diffusion=on,off\n  \
+                      sphlab compare dam_break --dx-list 0.0073,0.00365\n  \
+                      sphlab compare --cases dam_break,dam_break_gate --times 0.1,0.2,0.3")]
+    Compare {
+        /// Case file, or the name of a case in ./cases (e.g. dam_break); or use --cases.
+        #[arg(required_unless_present = "cases", conflicts_with = "cases")]
+        case: Option<String>,
+        /// Run one knob at several values: KNOB=a,b with KNOB as for `sphlab study --vary`.
+        #[arg(long, value_name = "KNOB=A,B", conflicts_with_all = ["dx_list", "cases"])]
+        vary: Option<String>,
+        /// Comma-separated particle spacings in metres, one column each.
+        #[arg(
+            long,
+            value_name = "DX1,DX2,...",
+            allow_hyphen_values = true,
+            conflicts_with = "cases"
+        )]
+        dx_list: Option<String>,
+        /// Comma-separated case files (or names) of the same tank, one column each.
+        #[arg(long, value_name = "A,B,...")]
+        cases: Option<String>,
+        /// Particle spacing in metres of every variant [default: each case's resolution.dx].
+        #[arg(long, allow_hyphen_values = true, conflicts_with = "dx_list")]
+        dx: Option<f64>,
+        /// Comma-separated times in seconds, one row each.
+        #[arg(
+            long,
+            value_name = "T1,T2,...",
+            default_value = "0.2,0.4,0.6,0.8",
+            allow_hyphen_values = true
+        )]
+        times: String,
+        /// Field that colours the particles: speed, pressure or density.
+        #[arg(long, value_name = "FIELD", default_value = "speed")]
+        color: String,
+        /// Width of each column in pixels (outlines.png is at least twice the narrowest frame).
+        #[arg(
+            long,
+            value_name = "PX",
+            default_value = "600",
+            allow_hyphen_values = true
+        )]
+        width: String,
+        /// Run on to this time so that the charts cover more [default: the last of --times].
+        #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+        until: Option<f64>,
+        /// Output folder [default: out/compare_<case name>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Folder of finished runs to reuse (shared with `sphlab study`).
+        #[arg(long, value_name = "DIR", default_value = "out/.study-cache")]
+        cache: PathBuf,
+        /// Worker threads [default: all cores]. Results are identical for any count.
+        #[arg(long, allow_hyphen_values = true)]
+        threads: Option<String>,
+        #[command(flatten)]
+        framing: Framing,
     },
     /// Run a case at several resolutions (or one knob at several values) and show what accuracy
     /// costs: study.csv, study.md, cost_accuracy.png and convergence.png.
@@ -259,6 +334,18 @@ enum Command {
     },
 }
 
+/// How frames are cut and drawn, for `render` and `compare`.
+#[derive(Args, Debug)]
+struct Framing {
+    /// Draw only this part of the tank: X0,X1,Y0,Y1 in metres (e.g. the impact corner).
+    #[arg(long, value_name = "X0,X1,Y0,Y1", allow_hyphen_values = true)]
+    crop: Option<String>,
+    /// particles (discs coloured by --color) or outline (the free surface only, in black, for
+    /// print in black and white, as the seed paper's figures).
+    #[arg(long, value_name = "VIEW", default_value = "particles")]
+    view: String,
+}
+
 /// Exit code for bad input (a case file or an argument), as opposed to a failed run (1).
 const BAD_INPUT: u8 = 2;
 
@@ -311,12 +398,45 @@ fn main() -> ExitCode {
             until,
             out,
             threads,
+            framing,
         } => load_case(&case, dx)
             .and_then(|case| {
-                let opts = RenderOptions::parse(&case, &times, &color, &width, until, out);
+                let opts = RenderOptions::parse(&case, &times, &color, &width, until, out)
+                    .and_then(|o| o.framing(&case, framing.crop.as_deref(), &framing.view));
                 Ok((case, opts.map_err(bad)?))
             })
             .and_then(|(case, opts)| render(&case, &opts, threads.as_deref())),
+        Command::Compare {
+            case,
+            vary,
+            dx_list,
+            cases,
+            dx,
+            times,
+            color,
+            width,
+            until,
+            out,
+            cache,
+            threads,
+            framing,
+        } => compare(
+            Variants {
+                case,
+                vary,
+                dx_list,
+                cases,
+                dx,
+            },
+            &times,
+            &color,
+            &width,
+            until,
+            out,
+            cache,
+            framing,
+            threads.as_deref(),
+        ),
         Command::Cases { dir } => match dir {
             Some(dir) => list_cases(&dir, true),
             None => list_cases(Path::new(CASES_DIR), false),
@@ -609,6 +729,7 @@ fn study(
         code_version,
         stop: &stopped,
         bar: study::progress_bar(),
+        frames: Vec::new(),
     };
     let outcome = pool.install(|| study::execute(&plan, &opts));
     opts.bar.finish_and_clear();
@@ -634,6 +755,120 @@ fn study(
     if outcome.interrupted {
         say(format!(
             "interrupted: {} of {} runs finished; the files hold those",
+            outcome.records.len(),
+            plan.runs.len()
+        ));
+        return Ok(ExitCode::from(
+            interrupt::received().map_or(130, interrupt::exit_code),
+        ));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// What `compare` sets side by side, as given on the command line.
+struct Variants {
+    case: Option<String>,
+    vary: Option<String>,
+    dx_list: Option<String>,
+    cases: Option<String>,
+    dx: Option<f64>,
+}
+
+impl Variants {
+    /// The runs to compare, as a study plan.
+    fn plan(self, until: Option<f64>) -> Result<sphlab::study::Plan, Failure> {
+        use sphlab::study::{Plan, Vary, compare};
+        if let Some(list) = &self.cases {
+            let cases = list
+                .split(',')
+                .map(|c| load_case(c.trim(), self.dx))
+                .collect::<Result<Vec<_>, _>>()?;
+            return compare::plan_cases(&cases, until).map_err(bad);
+        }
+        let name = self.case.as_deref().unwrap_or_default();
+        let case = load_case(name, None)?;
+        let dx_list = match (self.dx_list.as_deref(), self.dx) {
+            (Some(list), _) => Some(parse_dx_list(list).map_err(bad)?),
+            (None, Some(dx)) => Some(vec![dx]),
+            (None, None) => None,
+        };
+        let vary: Option<Vary> = self.vary.map(|v| v.parse()).transpose().map_err(bad)?;
+        if vary.is_none() && dx_list.as_ref().is_none_or(|l| l.len() < 2) {
+            return Err(bad(
+                "compare needs variants: --vary KNOB=a,b, --dx-list a,b or --cases A,B".into(),
+            ));
+        }
+        Plan::new(&case, dx_list.as_deref(), vary.as_ref(), until).map_err(bad)
+    }
+}
+
+/// Runs (or reuses) the variants with their snapshots and writes the comparison's pictures.
+#[allow(clippy::too_many_arguments)]
+fn compare(
+    variants: Variants,
+    times: &str,
+    color: &str,
+    width: &str,
+    until: Option<f64>,
+    out: Option<PathBuf>,
+    cache_dir: PathBuf,
+    framing: Framing,
+    threads: Option<&str>,
+) -> Result<ExitCode, Failure> {
+    use sphlab::study::{self, cache, compare};
+    // The runs end at the last frame unless told otherwise (RenderOptions checks the times
+    // against the case below).
+    let last = pipeline::parse_times(times, f64::INFINITY)
+        .map_err(bad)?
+        .last()
+        .copied();
+    let plan = variants.plan(until.or(last))?;
+    let out = out.unwrap_or_else(|| Path::new("out").join(format!("compare_{}", plan.case.name())));
+    let opts = RenderOptions::parse(&plan.case, times, color, width, Some(plan.until), Some(out))
+        .and_then(|o| o.framing(&plan.case, framing.crop.as_deref(), &framing.view))
+        .map_err(bad)?;
+    let pool = thread_pool(threads)?;
+    writable(&opts.out)?;
+    let code_version = cache::code_version().unwrap_or_else(|(version, why)| {
+        say(format!(
+            "warning: {why}; the cache tells builds of {version} apart by version only"
+        ));
+        version
+    });
+    interrupt::install();
+    let stopped = interrupt::interrupted;
+    say(format!(
+        "{}: {} variants to t = {} s on {} threads, frames at {:?} s",
+        plan.case.name(),
+        plan.runs.len(),
+        plan.until,
+        pool.current_num_threads(),
+        opts.times
+    ));
+    let run_opts = study::Options {
+        cache: Some(cache_dir),
+        code_version,
+        stop: &stopped,
+        bar: study::progress_bar(),
+        frames: opts.times.clone(),
+    };
+    let outcome = pool.install(|| study::execute(&plan, &run_opts));
+    run_opts.bar.finish_and_clear();
+    for w in &outcome.warnings {
+        say(format!("warning: {w}"));
+    }
+    let command: Vec<String> = std::env::args()
+        .enumerate()
+        .map(|(k, a)| if k == 0 { "sphlab".into() } else { a })
+        .collect();
+    let written =
+        compare::write_outputs(&plan, &outcome, &opts, &command.join(" ")).map_err(|e| (1, e))?;
+    for p in &written {
+        say(format!("wrote {}", p.display()));
+    }
+    if outcome.interrupted {
+        say(format!(
+            "interrupted: {} of {} variants finished; the pictures hold those",
             outcome.records.len(),
             plan.runs.len()
         ));

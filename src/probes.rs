@@ -6,6 +6,7 @@ use crate::case::Case;
 use crate::case::schema::{FrontFrom, ProbeKind};
 use crate::sph::Simulation;
 use crate::sph::kernel::{Kernel, WithKernel};
+use crate::util::grid::ScalarGrid;
 use glam::DVec2;
 
 /// Probe samples over time.
@@ -113,12 +114,7 @@ impl ProbeSet {
     }
 
     fn sample_with<K: Kernel>(&self, sim: &Simulation, kernel: K) -> Vec<f64> {
-        let field = Field {
-            sim,
-            kernel,
-            support2: 4.0 * sim.config().h * sim.config().h,
-            rho0: sim.config().eos.rho0,
-        };
+        let field = Field::new(sim, kernel);
         let step = 0.25 * (sim.fluid.mass / sim.config().eos.rho0).sqrt();
         self.probes
             .iter()
@@ -142,6 +138,22 @@ impl ProbeSet {
             })
             .collect()
     }
+}
+
+/// The fluid fraction that the probes use, on the nodes of a grid of `spacing` over `area`
+/// ([x0, x1, y0, y1]): its 0.5 iso-line is the free surface that pictures draw.
+pub fn fraction_grid(sim: &Simulation, area: [f64; 4], spacing: f64) -> ScalarGrid {
+    struct Sample<'a>(&'a Simulation, [f64; 4], f64);
+    impl WithKernel for Sample<'_> {
+        type Output = ScalarGrid;
+        fn apply<K: Kernel>(self, kernel: K) -> ScalarGrid {
+            let Sample(sim, area, spacing) = self;
+            let field = Field::new(sim, kernel);
+            ScalarGrid::sample(area, spacing, |x, y| field.fraction(DVec2::new(x, y)))
+        }
+    }
+    let c = sim.config();
+    c.kernel.with(c.h, Sample(sim, area, spacing))
 }
 
 /// Points spread evenly over a transducer's face (a segment of length `diameter` across the
@@ -216,7 +228,16 @@ struct Field<'a, K> {
     rho0: f64,
 }
 
-impl<K: Kernel> Field<'_, K> {
+impl<'a, K: Kernel> Field<'a, K> {
+    fn new(sim: &'a Simulation, kernel: K) -> Self {
+        Self {
+            sim,
+            kernel,
+            support2: 4.0 * sim.config().h * sim.config().h,
+            rho0: sim.config().eos.rho0,
+        }
+    }
+
     /// Fluid fraction c = Σ_f V_f W / (1 − Σ_w V_w W): the walls' share of the kernel is taken out
     /// of the denominator, so that water touching a wall reads c ≈ 1, not ≈ 0.5.
     fn fraction(&self, x: DVec2) -> f64 {

@@ -4,6 +4,7 @@
 use crate::case::Case;
 use crate::case::setup::Domain;
 use crate::sph::Simulation;
+use crate::util::grid::ScalarGrid;
 use glam::DVec2;
 use std::sync::Arc;
 
@@ -71,6 +72,9 @@ pub fn view_height(case: &Case) -> f64 {
     tank.height.min(2.0 * water)
 }
 
+/// First bytes of [`Snapshot::to_bytes`], with the format's version.
+const MAGIC: &[u8] = b"sphlab snapshot 1\n";
+
 /// The fluid at one instant, in the tank's frame, in SI units.
 #[derive(Clone, Debug)]
 pub struct Snapshot {
@@ -86,6 +90,9 @@ pub struct Snapshot {
     pub max_density_error: f64,
     /// The wall particles of moving bodies, where they are at t (empty if nothing moves).
     pub moving_walls: Vec<DVec2>,
+    /// The probes' fluid fraction over the view ([`Snapshot::with_surface`]), whose 0.5
+    /// iso-line pictures draw as the free surface; None unless asked for.
+    pub fraction: Option<Arc<ScalarGrid>>,
 }
 
 impl Snapshot {
@@ -105,11 +112,151 @@ impl Snapshot {
             } else {
                 Vec::new()
             },
+            fraction: None,
         }
+    }
+
+    /// The snapshot with the fluid fraction sampled over the tank's view at dx/2, from the
+    /// state it was taken from.
+    pub fn with_surface(mut self, sim: &Simulation) -> Self {
+        let s = &self.scene;
+        let area = [0.0, s.domain.width, 0.0, s.view_height];
+        self.fraction = Some(Arc::new(crate::probes::fraction_grid(
+            sim,
+            area,
+            0.5 * s.dx,
+        )));
+        self
+    }
+
+    /// The free surface: the fraction's 0.5 iso-line (empty without [`Snapshot::with_surface`]).
+    pub fn surface(&self) -> Vec<crate::util::grid::Segment> {
+        self.fraction
+            .as_ref()
+            .map_or_else(Vec::new, |f| f.iso_segments(0.5))
+    }
+
+    /// The snapshot as bytes, every number bit for bit, for [`Snapshot::from_bytes`].
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut out = MAGIC.to_vec();
+        let mut put = |v: f64| out.extend_from_slice(&v.to_le_bytes());
+        put(self.t);
+        put(self.steps as f64);
+        put(self.dt);
+        put(self.max_density_error);
+        let points = |put: &mut dyn FnMut(f64), ps: &[DVec2]| {
+            put(ps.len() as f64);
+            ps.iter().for_each(|p| {
+                put(p.x);
+                put(p.y)
+            });
+        };
+        let values = |put: &mut dyn FnMut(f64), vs: &[f64]| {
+            put(vs.len() as f64);
+            vs.iter().for_each(|&v| put(v));
+        };
+        points(&mut put, &self.pos);
+        points(&mut put, &self.vel);
+        values(&mut put, &self.pressure);
+        values(&mut put, &self.density);
+        points(&mut put, &self.moving_walls);
+        match &self.fraction {
+            None => put(0.0),
+            Some(g) => {
+                put(1.0);
+                [g.x0, g.y0, g.spacing, g.nx as f64, g.ny as f64]
+                    .into_iter()
+                    .for_each(&mut put);
+                values(&mut put, &g.values);
+            }
+        }
+        out
+    }
+
+    /// Reads [`Snapshot::to_bytes`]'s output back, in `scene`; None if the bytes are not a
+    /// whole snapshot.
+    pub fn from_bytes(scene: &Arc<Scene>, bytes: &[u8]) -> Option<Self> {
+        let body = bytes.strip_prefix(MAGIC)?;
+        if body.len() % 8 != 0 {
+            return None;
+        }
+        let mut r = Words(body.chunks_exact(8));
+        let (t, steps, dt, max_density_error) = (r.next()?, r.next()?, r.next()?, r.next()?);
+        let pos = r.points()?;
+        let vel = r.points()?;
+        let pressure = r.values()?;
+        let density = r.values()?;
+        let moving_walls = r.points()?;
+        let fraction = match r.next()? {
+            0.0 => None,
+            1.0 => {
+                let (x0, y0, spacing) = (r.next()?, r.next()?, r.next()?);
+                let (nx, ny) = (r.count()?, r.count()?);
+                let values = r.values()?;
+                if nx.checked_mul(ny) != Some(values.len()) {
+                    return None;
+                }
+                Some(Arc::new(ScalarGrid {
+                    x0,
+                    y0,
+                    spacing,
+                    nx,
+                    ny,
+                    values,
+                }))
+            }
+            _ => return None,
+        };
+        let n = pos.len();
+        if r.next().is_some() || vel.len() != n || pressure.len() != n || density.len() != n {
+            return None;
+        }
+        Some(Self {
+            scene: Arc::clone(scene),
+            t,
+            steps: steps as u64,
+            dt,
+            pos,
+            vel,
+            pressure,
+            density,
+            max_density_error,
+            moving_walls,
+            fraction,
+        })
     }
 
     /// Every wall particle at this instant: those that stand still, then the moving ones.
     pub fn walls(&self) -> impl Iterator<Item = &DVec2> {
         self.scene.wall_pos.iter().chain(&self.moving_walls)
+    }
+}
+
+/// The f64 words of [`Snapshot::to_bytes`]'s output.
+struct Words<'a>(std::slice::ChunksExact<'a, u8>);
+
+impl Words<'_> {
+    fn next(&mut self) -> Option<f64> {
+        let c = self.0.next()?;
+        Some(f64::from_le_bytes(c.try_into().expect("8 bytes")))
+    }
+
+    /// A length, which cannot exceed the words left.
+    fn count(&mut self) -> Option<usize> {
+        let n = self.next()?;
+        let ok = n >= 0.0 && n.fract() == 0.0 && n <= self.0.len() as f64;
+        ok.then_some(n as usize)
+    }
+
+    fn values(&mut self) -> Option<Vec<f64>> {
+        let n = self.count()?;
+        (0..n).map(|_| self.next()).collect()
+    }
+
+    fn points(&mut self) -> Option<Vec<DVec2>> {
+        let n = self.count()?;
+        (0..n)
+            .map(|_| Some(DVec2::new(self.next()?, self.next()?)))
+            .collect()
     }
 }

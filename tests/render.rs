@@ -2,7 +2,9 @@
 //! them, labels present; the VTK files parse back; bad command lines fail cleanly.
 
 use sphlab::case::Case;
-use sphlab::render::frame::{self, BACKGROUND, FrameStyle, HEADER, WALL, frame_layout};
+use sphlab::render::frame::{
+    self, AXIS_BOTTOM, BACKGROUND, FrameStyle, HEADER, View, WALL, frame_layout,
+};
 use sphlab::render::{ColorRange, Field, vtk};
 use sphlab::run::Session;
 use sphlab::snapshot::{Scene, Snapshot};
@@ -27,13 +29,18 @@ fn initial(name: &str, dx: f64, field: Field) -> (Snapshot, Pixmap) {
     let sim = case.build();
     let scene = Arc::new(Scene::new(&case, &sim));
     let snap = Snapshot::take(&scene, &sim);
-    let style = FrameStyle {
+    let style = FrameStyle::new(
         field,
-        range: ColorRange::of(field, std::slice::from_ref(&snap)),
-        width: WIDTH,
-    };
+        ColorRange::of(field, std::slice::from_ref(&snap)),
+        WIDTH,
+    );
     let pixmap = frame::frame(&snap, &style);
     (snap, pixmap)
+}
+
+/// A particle frame `width` wide of the whole tank (the layout does not depend on the range).
+fn plain(width: u32) -> FrameStyle {
+    FrameStyle::new(Field::Speed, ColorRange { lo: 0.0, hi: 1.0 }, width)
 }
 
 fn rgb(p: &Pixmap, x: u32, y: u32) -> [u8; 3] {
@@ -50,7 +57,7 @@ fn fraction(
     inset: f32,
     test: impl Fn([u8; 3]) -> bool,
 ) -> f64 {
-    let layout = frame_layout(&snap.scene, p.width());
+    let layout = frame_layout(&snap.scene, &plain(p.width()));
     let (l, t) = layout.to_pixel(x[0], y[1]);
     let (r, b) = layout.to_pixel(x[1], y[0]);
     let (l, t, r, b) = (
@@ -131,7 +138,7 @@ fn the_colour_field_changes_the_image() {
     assert!(differ(&speed, &pressure) > 5000);
     assert!(differ(&pressure, &density) > 1000);
     // Hydrostatic pressure: the bottom of the column is brighter (higher in viridis) than its top.
-    let layout = frame_layout(&snap.scene, WIDTH);
+    let layout = frame_layout(&snap.scene, &plain(WIDTH));
     let luma = |c: [u8; 3]| c.iter().map(|&v| v as u32).sum::<u32>();
     let at = |y: f64| {
         let (x, y) = layout.to_pixel(snap.scene.dx * 5.5, y);
@@ -143,7 +150,7 @@ fn the_colour_field_changes_the_image() {
 #[test]
 fn labels_and_colour_bar_are_drawn() {
     let (snap, p) = initial("dam_break", 0.0073, Field::Speed);
-    let layout = frame_layout(&snap.scene, WIDTH);
+    let layout = frame_layout(&snap.scene, &plain(WIDTH));
     let ink = |x0: u32, x1: u32, y0: u32, y1: u32| {
         (y0..y1)
             .flat_map(|y| (x0..x1).map(move |x| (x, y)))
@@ -172,13 +179,13 @@ fn narrow_frames_keep_the_case_label_on_a_second_line() {
     let case = case("dam_break_obstacle", 0.0073);
     let sim = case.build();
     let snap = Snapshot::take(&Arc::new(Scene::new(&case, &sim)), &sim);
-    let style = FrameStyle {
-        field: Field::Speed,
-        range: ColorRange::of(Field::Speed, std::slice::from_ref(&snap)),
-        width: frame::MIN_WIDTH,
-    };
+    let style = FrameStyle::new(
+        Field::Speed,
+        ColorRange::of(Field::Speed, std::slice::from_ref(&snap)),
+        frame::MIN_WIDTH,
+    );
     let p = frame::frame(&snap, &style);
-    let layout = frame_layout(&snap.scene, frame::MIN_WIDTH);
+    let layout = frame_layout(&snap.scene, &style);
     assert!(layout.top > HEADER);
     let second_line = (HEADER as u32 - 6..layout.top as u32)
         .flat_map(|y| (0..150).map(move |x| (x, y)))
@@ -196,11 +203,7 @@ fn sequence_stacks_frames_with_one_colour_bar() {
     let _ = sim.advance_to(0.02, |_| ControlFlow::Continue(()));
     let second = Snapshot::take(&scene, &sim);
     let snaps = [first, second];
-    let style = FrameStyle {
-        field: Field::Speed,
-        range: ColorRange::of(Field::Speed, &snaps),
-        width: 500,
-    };
+    let style = FrameStyle::new(Field::Speed, ColorRange::of(Field::Speed, &snaps), 500);
     let one = frame::frame(&snaps[0], &style);
     let both = frame::sequence(&snaps, &style);
     assert_eq!(both.width(), 500);
@@ -210,6 +213,156 @@ fn sequence_stacks_frames_with_one_colour_bar() {
         both.height(),
         one.height()
     );
+}
+
+#[test]
+fn frames_have_axes_in_metres() {
+    let (snap, p) = initial("dam_break", 0.0073, Field::Speed);
+    let layout = frame_layout(&snap.scene, &plain(WIDTH));
+    let ink = |x0: f32, x1: f32, y0: f32, y1: f32| {
+        let mut n = 0;
+        for y in y0 as u32..y1 as u32 {
+            for x in x0 as u32..x1 as u32 {
+                n += (rgb(&p, x, y) != BACKGROUND) as usize;
+            }
+        }
+        n
+    };
+    let (left, top) = (layout.left, layout.top);
+    let (right, bottom) = (left + layout.width, top + layout.height);
+    // Tick labels below the scene (x in m) and left of it (y in m).
+    assert!(ink(left, right, bottom + 2.0, bottom + AXIS_BOTTOM) > 300);
+    assert!(ink(0.0, left - 2.0, top, bottom) > 300);
+    // The x axis' first tick (0 m, a 1 px line, anti-aliased) is where the tank's left wall
+    // meets the floor.
+    let (x0, _) = layout.to_pixel(0.0, 0.0);
+    let darkest = (x0 as u32 - 1..=x0 as u32 + 1)
+        .map(|x| {
+            rgb(&p, x, (bottom + 2.0) as u32)
+                .iter()
+                .map(|&v| v as u32)
+                .sum::<u32>()
+        })
+        .min()
+        .unwrap();
+    assert!(darkest < 400, "no tick at x = 0: {darkest}");
+}
+
+#[test]
+fn a_crop_draws_only_its_region() {
+    let case = case("dam_break", 0.0073);
+    let sim = case.build();
+    let snap = Snapshot::take(&Arc::new(Scene::new(&case, &sim)), &sim);
+    // The column alone, 0.146 × 0.292 m: water fills the scene.
+    let style = FrameStyle {
+        crop: Some([0.0, 0.146, 0.0, 0.292]),
+        ..plain(WIDTH)
+    };
+    let p = frame::frame(&snap, &style);
+    let layout = frame_layout(&snap.scene, &style);
+    let (w, h) = (layout.width as u32, layout.height as u32);
+    assert!(
+        h > 2 * w - 4 && h < 2 * w + 4,
+        "aspect of the crop: {w} x {h}"
+    );
+    let mut water = 0;
+    for y in 2..h - 2 {
+        for x in 2..w - 2 {
+            let c = rgb(&p, layout.left as u32 + x, layout.top as u32 + y);
+            water += (c != BACKGROUND && c != WALL) as usize;
+        }
+    }
+    // Discs of diameter dx on the square lattice of the initial column cover π/4 of it.
+    let share = water as f64 / ((w - 4) * (h - 4)) as f64;
+    assert!(share > 0.75, "{share}");
+    assert!(frame::parse_crop("0,1,2", [0.0, 1.0, 0.0, 1.0]).is_err());
+    assert!(frame::parse_crop("2,3,0,1", [0.0, 1.0, 0.0, 1.0]).is_err());
+    assert!(frame::parse_crop("0.5,0.2,0,1", [0.0, 1.0, 0.0, 1.0]).is_err());
+    assert_eq!(
+        frame::parse_crop("0.2, 0.5,0,1", [0.0, 1.0, 0.0, 1.0]),
+        Ok([0.2, 0.5, 0.0, 1.0])
+    );
+}
+
+#[test]
+fn the_outline_view_draws_the_free_surface_only() {
+    let case = case("dam_break", 0.0073);
+    let sim = case.build();
+    let snap = Snapshot::take(&Arc::new(Scene::new(&case, &sim)), &sim).with_surface(&sim);
+    let style = FrameStyle {
+        view: View::Outline,
+        ..plain(WIDTH)
+    };
+    let p = frame::frame(&snap, &style);
+    let layout = frame_layout(&snap.scene, &style);
+    let dark = |x: f64, y: f64| {
+        // The darkest pixel within 3 px of the point.
+        let (px, py) = layout.to_pixel(x, y);
+        let mut darkest = 255 * 3;
+        for dy in -3..=3 {
+            for dx in -3..=3 {
+                let c = rgb(&p, (px as i32 + dx) as u32, (py as i32 + dy) as u32);
+                darkest = darkest.min(c.iter().map(|&v| v as u32).sum::<u32>());
+            }
+        }
+        darkest
+    };
+    // The column's top (y = 0.292 m, within dx of it) and its side (x = 0.146 m) are drawn;
+    // its inside and the air are not.
+    for (x, y) in [(0.07, 0.292), (0.146, 0.15)] {
+        let near = (-2..=2)
+            .map(|k| {
+                let d = k as f64 * 0.25 * case.dx();
+                if x == 0.146 {
+                    dark(x + d, y)
+                } else {
+                    dark(x, y + d)
+                }
+            })
+            .min()
+            .unwrap();
+        assert!(near < 100, "no line near ({x}, {y}): {near}");
+    }
+    for (x, y) in [(0.07, 0.15), (0.35, 0.15), (0.07, 0.45)] {
+        assert_eq!(dark(x, y), 255 * 3, "ink at ({x}, {y})");
+    }
+    // Grey walls and black lines only: no colours, no colour bar.
+    let coloured = p
+        .pixels()
+        .iter()
+        .filter(|c| !(c.red() == c.green() && c.green() == c.blue()))
+        .count();
+    assert_eq!(coloured, 0);
+}
+
+#[test]
+fn snapshots_round_trip_bit_for_bit() {
+    let case = case("dam_break_gate", 0.0146);
+    let mut sim = case.build();
+    let scene = Arc::new(Scene::new(&case, &sim));
+    let _ = sim.advance_to(0.03, |_| ControlFlow::Continue(()));
+    let snap = Snapshot::take(&scene, &sim).with_surface(&sim);
+    assert!(!snap.moving_walls.is_empty(), "the gate moves");
+    let bytes = snap.to_bytes();
+    let back = Snapshot::from_bytes(&scene, &bytes).expect("reads back");
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let xy = |v: &[glam::DVec2]| v.iter().flat_map(|p| [p.x, p.y]).collect::<Vec<_>>();
+    assert_eq!(
+        (back.t.to_bits(), back.steps, back.dt.to_bits()),
+        (snap.t.to_bits(), snap.steps, snap.dt.to_bits())
+    );
+    assert_eq!(bits(&xy(&back.pos)), bits(&xy(&snap.pos)));
+    assert_eq!(bits(&xy(&back.vel)), bits(&xy(&snap.vel)));
+    assert_eq!(bits(&back.pressure), bits(&snap.pressure));
+    assert_eq!(bits(&back.density), bits(&snap.density));
+    assert_eq!(bits(&xy(&back.moving_walls)), bits(&xy(&snap.moving_walls)));
+    assert_eq!(back.fraction, snap.fraction);
+    assert_eq!(back.surface(), snap.surface());
+    assert!(!snap.surface().is_empty());
+    // Cut short, lengthened or from another file: not a snapshot.
+    assert!(Snapshot::from_bytes(&scene, &bytes[..bytes.len() - 8]).is_none());
+    assert!(Snapshot::from_bytes(&scene, &[&bytes[..], &[0; 8]].concat()).is_none());
+    assert!(Snapshot::from_bytes(&scene, b"t,front\n0,1\n").is_none());
 }
 
 /// The numbers of the DataArray named `name` in a VTK XML file.

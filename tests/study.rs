@@ -40,6 +40,7 @@ fn options(cache: &Path, version: &str) -> study::Options<'static> {
         code_version: version.to_string(),
         stop: &never,
         bar: indicatif::ProgressBar::hidden(),
+        frames: Vec::new(),
     }
 }
 
@@ -55,6 +56,7 @@ fn synthetic_outcome(plan: &Plan, series: Vec<ProbeSeries>) -> Outcome {
                 series,
                 summary: summary.clone(),
                 reused: false,
+                frames: Vec::new(),
             })
             .collect(),
         interrupted: false,
@@ -193,6 +195,7 @@ fn ctrl_c_keeps_the_finished_runs_and_writes_their_table() {
         code_version: "test".into(),
         stop: &stop,
         bar: indicatif::ProgressBar::hidden(),
+        frames: Vec::new(),
     };
     let outcome = study::execute(&plan, &opts);
     assert!(outcome.interrupted);

@@ -50,6 +50,55 @@ pub fn figures(case: &Case, series: &ProbeSeries) -> Vec<Figure> {
     out
 }
 
+/// Several runs' figures merged file by file, for `sphlab compare`: every run's simulated lines
+/// (named by the run's label, coloured by run) over the first run's experiments and theory,
+/// which the runs share. A figure only some runs have (a probe one run lacks) keeps those.
+pub fn overlay(runs: &[(String, Vec<Figure>)]) -> Vec<Figure> {
+    let mut merged: Vec<Figure> = Vec::new();
+    for (count, (label, figures)) in runs.iter().enumerate() {
+        for fig in figures {
+            let sims: Vec<&Series> = fig
+                .chart
+                .series
+                .iter()
+                .filter(|s| s.mark == Mark::Line)
+                .collect();
+            let n = sims.len();
+            let lines: Vec<Series> = sims
+                .into_iter()
+                .enumerate()
+                .map(|(k, s)| Series {
+                    label: format!("{label}: {}", s.label),
+                    color: PALETTE[(count * n + k) % PALETTE.len()],
+                    ..s.clone()
+                })
+                .collect();
+            match merged.iter_mut().find(|m| m.file == fig.file) {
+                Some(m) => {
+                    // Simulated lines before the data, so that the legend reads run by run.
+                    let at = m
+                        .chart
+                        .series
+                        .iter()
+                        .filter(|s| s.mark == Mark::Line)
+                        .count();
+                    m.chart.series.splice(at..at, lines);
+                }
+                None => {
+                    let mut chart = fig.chart.clone();
+                    chart.series.retain(|s| s.mark != Mark::Line);
+                    chart.series.splice(0..0, lines);
+                    merged.push(Figure {
+                        file: fig.file,
+                        chart,
+                    });
+                }
+            }
+        }
+    }
+    merged
+}
+
 fn sim_label(case: &Case, what: &str) -> String {
     format!("SPH {what} (dx = {} m)", case.dx())
 }

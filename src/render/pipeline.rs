@@ -2,7 +2,7 @@
 //! frames stacked in sequence.png (like the seed paper's Fig. 9), and the probe charts against
 //! experiments or theory ([`super::figures`]), with probes.csv and run.json beside them.
 
-use super::frame::{self, FrameStyle};
+use super::frame::{self, FrameStyle, View};
 use super::writer::parse_width;
 use super::{ColorRange, Field, chart, figures, frame_file_name, save_png};
 use crate::case::Case;
@@ -26,6 +26,9 @@ pub struct RenderOptions {
     /// Where the run ends (at or after the last frame, so that the charts can cover more).
     pub until: f64,
     pub out: PathBuf,
+    /// The part of the tank drawn, [x0, x1, y0, y1] in metres (`--crop`); None: all of it.
+    pub crop: Option<[f64; 4]>,
+    pub view: View,
 }
 
 impl RenderOptions {
@@ -74,8 +77,35 @@ impl RenderOptions {
             width,
             until,
             out: out.unwrap_or_else(|| Path::new("renders").join(case.name())),
+            crop: None,
+            view: View::Particles,
         })
     }
+
+    /// With `--crop X0,X1,Y0,Y1` and `--view`, checked against `case`'s tank.
+    pub fn framing(mut self, case: &Case, crop: Option<&str>, view: &str) -> Result<Self, String> {
+        self.view = view.parse()?;
+        self.crop = crop
+            .map(|c| frame::parse_crop(c, tank_box(case)))
+            .transpose()?;
+        Ok(self)
+    }
+
+    /// How the frames are drawn, over `range`.
+    pub fn style(&self, range: ColorRange) -> FrameStyle {
+        FrameStyle {
+            crop: self.crop,
+            view: self.view,
+            ..FrameStyle::new(self.field, range, self.width)
+        }
+    }
+}
+
+/// The tank with its walls, [x0, x1, y0, y1], as `--crop` may cut it.
+pub fn tank_box(case: &Case) -> [f64; 4] {
+    let d = case.wall_layers() as f64 * case.dx();
+    let t = &case.spec.tank;
+    [-d, t.width + d, -d, t.height + d]
 }
 
 /// Parses `--times` ("0.2,0.4"): non-empty, each finite and in [0, max], at least 1 ms apart
@@ -121,10 +151,23 @@ pub struct Rendered {
 }
 
 /// Snapshots at the requested times.
-struct Snapshots {
+pub struct Snapshots {
     times: Vec<f64>,
+    /// Sample the fluid fraction too, to draw the free surface.
+    surface: bool,
     scene: Option<Arc<Scene>>,
-    snaps: Vec<Snapshot>,
+    pub snaps: Vec<Snapshot>,
+}
+
+impl Snapshots {
+    pub fn at(times: &[f64], surface: bool) -> Self {
+        Self {
+            times: times.to_vec(),
+            surface,
+            scene: None,
+            snaps: Vec::new(),
+        }
+    }
 }
 
 impl Observer for Snapshots {
@@ -135,7 +178,12 @@ impl Observer for Snapshots {
         let scene = self
             .scene
             .get_or_insert_with(|| Arc::new(Scene::new(s.case(), s.sim())));
-        self.snaps.push(Snapshot::take(scene, s.sim()));
+        let snap = Snapshot::take(scene, s.sim());
+        self.snaps.push(if self.surface {
+            snap.with_surface(s.sim())
+        } else {
+            snap
+        });
         Ok(())
     }
 }
@@ -151,19 +199,11 @@ pub fn render(
 ) -> Result<Rendered, String> {
     let io = |path: &Path, e: std::io::Error| format!("cannot write {}: {e}", path.display());
     std::fs::create_dir_all(&opts.out).map_err(|e| io(&opts.out, e))?;
-    let mut snapshots = Snapshots {
-        times: opts.times.clone(),
-        scene: None,
-        snaps: Vec::new(),
-    };
+    let mut snapshots = Snapshots::at(&opts.times, opts.view == View::Outline);
     let mut session = Session::start(case.clone());
     let stop = session.run_to(opts.until, &mut (progress, &mut snapshots));
     let snaps = snapshots.snaps;
-    let style = FrameStyle {
-        field: opts.field,
-        range: ColorRange::of(opts.field, &snaps),
-        width: opts.width,
-    };
+    let style = opts.style(ColorRange::of(opts.field, &snaps));
     let mut written = Vec::new();
     for snap in &snaps {
         let path = opts.out.join(frame_file_name(snap.t));

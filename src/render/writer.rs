@@ -163,11 +163,7 @@ impl FrameWriter {
         let snap = Snapshot::take(scene, sim);
         let at = |times: &[f64]| times.iter().any(|&t| (t - sim.t).abs() <= 1e-9);
         if at(&self.frame_times) {
-            let style = FrameStyle {
-                field: self.options.field,
-                range: self.range,
-                width: self.options.width,
-            };
+            let style = FrameStyle::new(self.options.field, self.range, self.options.width);
             let path = self.out.join("frames").join(frame_file_name(sim.t));
             save_png(&frame::frame(&snap, &style), &path)
                 .map_err(|e| format!("cannot write {}: {e}", path.display()))?;

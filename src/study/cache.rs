@@ -4,13 +4,17 @@
 //! thread count is left out on purpose: results are bit for bit the same on any count.
 //!
 //! Each run lives in `<cache>/<case>_<hash>/` as the usual probes.csv and run.json plus key.txt,
-//! the text that was hashed. key.txt is written last and compared in full on reading, so a
+//! the text that was hashed, and, for `sphlab compare`, the snapshots it drew
+//! (`frame_t0.200.snap`: the frame times are then part of the key, since landing on them
+//! changes the steps). key.txt is written last and compared in full on reading, so a
 //! half-written entry or a hash collision reads as a miss, never as someone else's run.
 
 use crate::output::RunSummary;
 use crate::output::{write_atomic, write_results};
 use crate::probes::ProbeSeries;
+use crate::snapshot::{Scene, Snapshot};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// 64-bit FNV-1a: tiny, stable across Rust versions and runs (std's hasher is randomised).
 pub fn fnv1a(bytes: &[u8]) -> u64 {
@@ -84,15 +88,41 @@ pub fn load(dir: &Path, key: &Key) -> Option<Cached> {
     Some(Cached { series, summary })
 }
 
-/// Stores a finished run; key.txt goes last so that it marks a complete entry.
+/// Stores a finished run and its snapshots; key.txt goes last so that it marks a complete entry.
 pub fn store(
     dir: &Path,
     key: &Key,
     series: &ProbeSeries,
     summary: &RunSummary,
+    frames: &[Snapshot],
 ) -> std::io::Result<()> {
     write_results(dir, series, summary)?;
+    for snap in frames {
+        write_atomic(&dir.join(snapshot_file(snap.t)), &snap.to_bytes())?;
+    }
     write_atomic(&dir.join("key.txt"), key.text.as_bytes())
+}
+
+fn snapshot_file(t: f64) -> String {
+    format!("frame_t{t:.3}.snap")
+}
+
+/// The entry's snapshots at `times` (those the run reached: a run stopped early has fewer), in
+/// `scene`; None if one the run reached is missing or unreadable.
+pub fn load_frames(
+    dir: &Path,
+    times: &[f64],
+    reached: f64,
+    scene: &Arc<Scene>,
+) -> Option<Vec<Snapshot>> {
+    times
+        .iter()
+        .filter(|&&t| t <= reached * (1.0 + 1e-12))
+        .map(|&t| {
+            let bytes = std::fs::read(dir.join(snapshot_file(t))).ok()?;
+            Snapshot::from_bytes(scene, &bytes).filter(|s| (s.t - t).abs() <= 1e-9 * t.max(1.0))
+        })
+        .collect()
 }
 
 /// Reads probes.csv as written by [`crate::output::probes_csv`] (round-trip precision, NaN

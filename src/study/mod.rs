@@ -9,6 +9,7 @@
 //! [`report`] computes the errors with [`metrics`] and writes the table, and [`figures`] draws.
 
 pub mod cache;
+pub mod compare;
 pub mod figures;
 pub mod metrics;
 pub mod report;
@@ -18,6 +19,7 @@ use crate::output::RunSummary;
 use crate::probes::ProbeSeries;
 use crate::run::Session;
 use crate::run::observer::Hooks;
+use crate::snapshot::{Scene, Snapshot};
 use crate::sph::KernelKind;
 use crate::sph::effects::{self, EffectInfo};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -25,6 +27,7 @@ use std::fmt;
 use std::ops::ControlFlow;
 use std::path::PathBuf;
 use std::str::FromStr;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// A knob that trades accuracy for time, for `--vary KNOB=a,b`: a numerical choice, or an effect
@@ -310,7 +313,7 @@ pub struct Plan {
     pub varied: Option<Knob>,
 }
 
-fn end_time(case: &Case, until: Option<f64>) -> Result<f64, String> {
+pub(crate) fn end_time(case: &Case, until: Option<f64>) -> Result<f64, String> {
     let until = until
         .or_else(|| case.spec.study.as_ref().and_then(|s| s.end))
         .unwrap_or(case.spec.time.end);
@@ -427,7 +430,7 @@ impl Plan {
     }
 
     /// The plan, if every run can reach its end time in a sane number of steps.
-    fn checked(self) -> Result<Self, String> {
+    pub(crate) fn checked(self) -> Result<Self, String> {
         for r in &self.runs {
             r.case
                 .check_until("--until", self.until)
@@ -462,6 +465,8 @@ pub struct Record {
     pub summary: RunSummary,
     /// Taken from the cache rather than computed now.
     pub reused: bool,
+    /// The snapshots at [`Options::frames`] that the run reached, with the free surface.
+    pub frames: Vec<Snapshot>,
 }
 
 /// What [`execute`] did.
@@ -485,6 +490,8 @@ pub struct Options<'a> {
     pub stop: &'a (dyn Fn() -> bool + Sync),
     /// One bar over the whole study ([`progress_bar`], or `ProgressBar::hidden()`).
     pub bar: ProgressBar,
+    /// Times [s] at which to keep each run's snapshot (`sphlab compare`); empty for a study.
+    pub frames: Vec<f64>,
 }
 
 /// The study's progress bar: its length is the plan's total estimated cost, so that the ETA
@@ -524,15 +531,31 @@ pub fn execute(plan: &Plan, opts: &Options) -> Outcome {
             outcome.interrupted = true;
             break;
         }
+        // Landing on the frame times shortens steps: a run with frames is another run.
+        let edit = match &opts.frames[..] {
+            [] => run.edit.clone(),
+            times => format!("{}\nframes at: {times:?}", run.edit),
+        };
         let key = cache::Key::new(
             &opts.code_version,
-            &plan.case.source,
+            &run.case.source,
             run.case.dx(),
             plan.until,
-            &run.edit,
+            &edit,
         );
-        let dir = opts.cache.as_ref().map(|c| key.dir(c, plan.case.name()));
-        if let Some(hit) = dir.as_ref().and_then(|d| cache::load(d, &key)) {
+        let dir = opts.cache.as_ref().map(|c| key.dir(c, run.case.name()));
+        let hit = dir.as_ref().and_then(|d| {
+            let hit = cache::load(d, &key)?;
+            let frames = match &opts.frames[..] {
+                [] => Vec::new(),
+                times => {
+                    let scene = Arc::new(Scene::new(&run.case, &run.case.build()));
+                    cache::load_frames(d, times, hit.summary.sim_seconds, &scene)?
+                }
+            };
+            Some((hit, frames))
+        });
+        if let Some((hit, frames)) = hit {
             log(format!(
                 "run {}/{n} {}: reused from {} ({} fluid particles, {:.1} s when computed)",
                 k + 1,
@@ -546,6 +569,7 @@ pub fn execute(plan: &Plan, opts: &Options) -> Outcome {
                 series: hit.series,
                 summary: hit.summary,
                 reused: true,
+                frames,
             });
             done += costs[k];
             bar.set_position(units(done));
@@ -567,10 +591,15 @@ pub fn execute(plan: &Plan, opts: &Options) -> Outcome {
                 ControlFlow::Continue(())
             }
         };
+        let mut scene: Option<Arc<Scene>> = None;
+        let mut frames = Vec::new();
         let mut watch = Hooks {
             after_step: tick,
-            times: Vec::new(),
-            observe: |_: &Session| {},
+            times: opts.frames.clone(),
+            observe: |s: &Session| {
+                let scene = scene.get_or_insert_with(|| Arc::new(Scene::new(s.case(), s.sim())));
+                frames.push(Snapshot::take(scene, s.sim()).with_surface(s.sim()));
+            },
         };
         let out = Session::start(run.case.clone()).run_to_end(until, &mut watch);
         if out.summary.interrupted {
@@ -590,7 +619,7 @@ pub fn execute(plan: &Plan, opts: &Options) -> Outcome {
             ))
         ));
         if let Some(dir) = &dir
-            && let Err(e) = cache::store(dir, &key, &out.series, &out.summary)
+            && let Err(e) = cache::store(dir, &key, &out.series, &out.summary, &frames)
         {
             outcome
                 .warnings
@@ -601,6 +630,7 @@ pub fn execute(plan: &Plan, opts: &Options) -> Outcome {
             series: out.series,
             summary: out.summary,
             reused: false,
+            frames,
         });
         done += costs[k];
         bar.set_position(units(done));

@@ -554,11 +554,7 @@ pub fn export_png(
     dir: &Path,
 ) -> Result<PathBuf, String> {
     let field = field.field();
-    let style = FrameStyle {
-        field,
-        range: ColorRange::expected(field, case),
-        width: 800,
-    };
+    let style = FrameStyle::new(field, ColorRange::expected(field, case), 800);
     let folder = dir.join(case.name()).join("snapshots");
     std::fs::create_dir_all(&folder)
         .map_err(|e| format!("cannot create {}: {e}", folder.display()))?;
