@@ -273,6 +273,20 @@ enum Command {
         /// Worker threads [default: all cores]. Results are identical for any count.
         #[arg(long, allow_hyphen_values = true)]
         threads: Option<String>,
+        /// Compute nothing: write DIR/jobs.txt (one command per run, for GNU parallel:
+        /// `parallel -j 2 < DIR/jobs.txt`, or `--sshlogin` for several hosts) and
+        /// DIR/slurm.sbatch (a Slurm job array), with the case copied into DIR.
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["collect", "only"])]
+        emit_jobs: Option<PathBuf>,
+        /// Write the study from the runs of --emit-jobs DIR's jobs, computing nothing: the same
+        /// table and figures as a local study of those runs; missing runs are named with their
+        /// logs.
+        #[arg(long, value_name = "DIR", conflicts_with = "only")]
+        collect: Option<PathBuf>,
+        /// Compute only the K-th run of the plan (from 1) into --cache and write no table: what
+        /// each job of --emit-jobs runs.
+        #[arg(long, value_name = "K")]
+        only: Option<usize>,
     },
     /// Explore the cases in the terminal: particles, probes against experiments, live controls.
     Tui {
@@ -470,7 +484,27 @@ fn main() -> ExitCode {
             cache,
             vary,
             threads,
-        } => study(&case, dx_list, until, out, cache, vary, threads.as_deref()),
+            emit_jobs,
+            collect,
+            only,
+        } => {
+            let mode = match (emit_jobs, collect, only) {
+                (Some(dir), _, _) => StudyMode::EmitJobs(dir),
+                (_, Some(dir), _) => StudyMode::Collect(dir),
+                (_, _, Some(k)) => StudyMode::Only(k),
+                _ => StudyMode::Local,
+            };
+            study(
+                &case,
+                dx_list,
+                until,
+                out,
+                cache,
+                vary,
+                threads.as_deref(),
+                mode,
+            )
+        }
     };
     match result {
         Ok(code) => code,
@@ -684,8 +718,41 @@ fn render(case: &Case, opts: &RenderOptions, threads: Option<&str>) -> Result<Ex
     Ok(exit_code(case, &rendered.summary, ""))
 }
 
-/// Parses the study's options, runs it in a pool of `threads` and writes its files. Exit code
-/// 128 + the signal if one stopped it (the files then hold the runs finished before).
+/// How `study` runs its plan.
+enum StudyMode {
+    /// Every run here (reusing the cache), then the table and figures.
+    Local,
+    /// Only write the jobs of the runs into the folder.
+    EmitJobs(PathBuf),
+    /// The table and figures from the jobs' runs in the folder, computing nothing.
+    Collect(PathBuf),
+    /// Only the K-th run (from 1) into the cache, no table: one job.
+    Only(usize),
+}
+
+/// The command line as study.md records it: `sphlab` and the options that decide the runs and
+/// their numbers, without where files go (--out, --cache) or how the runs were dispatched
+/// (--emit-jobs, --collect), so that a collected study reads like the local one.
+fn recorded_command() -> String {
+    let mut words = vec!["sphlab".to_string()];
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        let flag = a.split('=').next().unwrap_or_default();
+        if ["--out", "--cache", "--emit-jobs", "--collect"].contains(&flag) {
+            if !a.contains('=') {
+                args.next();
+            }
+            continue;
+        }
+        words.push(a);
+    }
+    words.join(" ")
+}
+
+/// Parses the study's options, runs it in a pool of `threads` and writes its files (or its
+/// jobs, or one run: see [`StudyMode`]). Exit code 128 + the signal if one stopped it (the files
+/// then hold the runs finished before); 1 if a collected study misses runs.
+#[allow(clippy::too_many_arguments)]
 fn study(
     case_arg: &str,
     dx_list: Option<String>,
@@ -694,19 +761,58 @@ fn study(
     cache_dir: PathBuf,
     vary: Option<String>,
     threads: Option<&str>,
+    mode: StudyMode,
 ) -> Result<ExitCode, Failure> {
-    use sphlab::study::{self, Plan, Vary, cache, report};
+    use sphlab::study::{self, Plan, Vary, cache, jobs, report};
     let case = load_case(case_arg, None)?;
-    let dx_list = dx_list
+    let parsed_dx = dx_list
         .as_deref()
         .map(parse_dx_list)
         .transpose()
         .map_err(bad)?;
-    let vary: Option<Vary> = vary.map(|v| v.parse()).transpose().map_err(bad)?;
-    let plan = Plan::new(&case, dx_list.as_deref(), vary.as_ref(), until).map_err(bad)?;
+    let parsed_vary: Option<Vary> = vary.as_deref().map(str::parse).transpose().map_err(bad)?;
+    let plan = Plan::new(&case, parsed_dx.as_deref(), parsed_vary.as_ref(), until).map_err(bad)?;
     let pool = thread_pool(threads)?;
+    if let StudyMode::Only(k) = mode
+        && !(1..=plan.runs.len()).contains(&k)
+    {
+        return Err(bad(format!(
+            "--only {k}: the plan has runs 1 to {}",
+            plan.runs.len()
+        )));
+    }
+    if let StudyMode::EmitJobs(dir) = &mode {
+        let exe = std::env::current_exe()
+            .map_err(|e| (1, format!("cannot find the running sphlab to call: {e}")))?;
+        let mut plan_args = Vec::new();
+        if let Some(d) = dx_list {
+            plan_args.extend(["--dx-list".to_string(), d]);
+        }
+        if let Some(v) = vary {
+            plan_args.extend(["--vary".to_string(), v]);
+        }
+        let opts = jobs::JobOptions {
+            exe,
+            plan_args,
+            // One thread per job unless told: the jobs run side by side.
+            threads: threads.map_or(1, |_| pool.current_num_threads()),
+            cache: Some(&cache_dir),
+        };
+        let written = jobs::emit(&plan, dir, &opts).map_err(|e| (1, e))?;
+        for p in &written {
+            say(format!("wrote {}", p.display()));
+        }
+        say(format!(
+            "{} jobs: run them with `parallel -j N < {0}/jobs.txt` or `sbatch {0}/slurm.sbatch`, \
+             then add `--collect {0}` to this command",
+            dir.display()
+        ));
+        return Ok(ExitCode::SUCCESS);
+    }
     let out = out.unwrap_or_else(|| Path::new("out").join(format!("study_{}", case.name())));
-    writable(&out)?;
+    if !matches!(mode, StudyMode::Only(_)) {
+        writable(&out)?;
+    }
     let code_version = cache::code_version().unwrap_or_else(|(version, why)| {
         say(format!(
             "warning: {why}; the cache tells builds of {version} apart by version only"
@@ -716,32 +822,64 @@ fn study(
     // Installed now, so that a signal during set-up is caught too.
     interrupt::install();
     let stopped = interrupt::interrupted;
+    let cache = match &mode {
+        StudyMode::Collect(dir) => jobs::runs_dir(dir),
+        _ => cache_dir,
+    };
+    let opts = study::Options {
+        compute: !matches!(mode, StudyMode::Collect(_)),
+        only: match mode {
+            StudyMode::Only(k) => Some(k - 1),
+            _ => None,
+        },
+        ..study::Options::new(Some(cache), code_version, &stopped, study::progress_bar())
+    };
     say(format!(
         "{}: {} runs to t = {} s on {} threads, effects: {}",
         case.name(),
-        plan.runs.len(),
+        if opts.only.is_some() {
+            1
+        } else {
+            plan.runs.len()
+        },
         plan.until,
         pool.current_num_threads(),
         case.effect_names().join(", ")
     ));
-    let opts = study::Options {
-        cache: Some(cache_dir),
-        code_version,
-        stop: &stopped,
-        bar: study::progress_bar(),
-        frames: Vec::new(),
-    };
-    let outcome = pool.install(|| study::execute(&plan, &opts));
+    let mut outcome = pool.install(|| study::execute(&plan, &opts));
     opts.bar.finish_and_clear();
     for w in &outcome.warnings {
         say(format!("warning: {w}"));
     }
+    if let StudyMode::Only(_) = mode {
+        return Ok(if outcome.interrupted {
+            ExitCode::from(interrupt::received().map_or(130, interrupt::exit_code))
+        } else {
+            ExitCode::SUCCESS
+        });
+    }
+    if let StudyMode::Collect(dir) = &mode {
+        for (k, why) in &mut outcome.missing {
+            let log = jobs::log_file(dir, *k);
+            let last = std::fs::read_to_string(&log).ok().and_then(|t| {
+                t.lines()
+                    .rev()
+                    .find(|l| !l.trim().is_empty())
+                    .map(str::to_string)
+            });
+            *why = match last {
+                Some(line) => format!("{why}; its log {} ends: {line}", log.display()),
+                None => format!("{why}; no log at {}: its job has not run", log.display()),
+            };
+            say(format!(
+                "missing: run {} {}: {why}",
+                *k + 1,
+                plan.runs[*k].label
+            ));
+        }
+    }
     let analysis = report::analyse(&plan, &outcome);
-    let command: Vec<String> = std::env::args()
-        .enumerate()
-        .map(|(k, a)| if k == 0 { "sphlab".into() } else { a })
-        .collect();
-    let written = study::write_outputs(&out, &analysis, &command.join(" ")).map_err(|e| {
+    let written = study::write_outputs(&out, &analysis, &recorded_command()).map_err(|e| {
         (
             1,
             format!("cannot write the study to {}: {e}", out.display()),
@@ -761,6 +899,14 @@ fn study(
         return Ok(ExitCode::from(
             interrupt::received().map_or(130, interrupt::exit_code),
         ));
+    }
+    if !outcome.missing.is_empty() {
+        say(format!(
+            "{} of {} runs are missing; the files hold the others",
+            outcome.missing.len(),
+            plan.runs.len()
+        ));
+        return Ok(ExitCode::from(1));
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -846,11 +992,13 @@ fn compare(
         opts.times
     ));
     let run_opts = study::Options {
-        cache: Some(cache_dir),
-        code_version,
-        stop: &stopped,
-        bar: study::progress_bar(),
         frames: opts.times.clone(),
+        ..study::Options::new(
+            Some(cache_dir),
+            code_version,
+            &stopped,
+            study::progress_bar(),
+        )
     };
     let outcome = pool.install(|| study::execute(&plan, &run_opts));
     run_opts.bar.finish_and_clear();

@@ -35,13 +35,12 @@ fn never() -> bool {
 }
 
 fn options(cache: &Path, version: &str) -> study::Options<'static> {
-    study::Options {
-        cache: Some(cache.to_path_buf()),
-        code_version: version.to_string(),
-        stop: &never,
-        bar: indicatif::ProgressBar::hidden(),
-        frames: Vec::new(),
-    }
+    study::Options::new(
+        Some(cache.to_path_buf()),
+        version.to_string(),
+        &never,
+        indicatif::ProgressBar::hidden(),
+    )
 }
 
 /// A record whose summary comes from a tiny real run and whose series is `series`.
@@ -60,6 +59,7 @@ fn synthetic_outcome(plan: &Plan, series: Vec<ProbeSeries>) -> Outcome {
             })
             .collect(),
         interrupted: false,
+        missing: Vec::new(),
         warnings: Vec::new(),
     }
 }
@@ -190,13 +190,7 @@ fn ctrl_c_keeps_the_finished_runs_and_writes_their_table() {
     let steps = common::run_case(&plan.runs[0].case, UNTIL).summary.steps as usize;
     let calls = AtomicUsize::new(0);
     let stop = || calls.fetch_add(1, Ordering::Relaxed) > steps + 50;
-    let opts = study::Options {
-        cache: None,
-        code_version: "test".into(),
-        stop: &stop,
-        bar: indicatif::ProgressBar::hidden(),
-        frames: Vec::new(),
-    };
+    let opts = study::Options::new(None, "test".into(), &stop, indicatif::ProgressBar::hidden());
     let outcome = study::execute(&plan, &opts);
     assert!(outcome.interrupted);
     assert_eq!(outcome.records.len(), 1);

@@ -62,12 +62,16 @@ impl Key {
 
     /// The entry's folder under `cache`.
     pub fn dir(&self, cache: &Path, case_name: &str) -> PathBuf {
-        let name: String = case_name
-            .chars()
-            .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
-            .collect();
-        cache.join(format!("{name}_{:016x}", self.hash()))
+        cache.join(format!("{}_{:016x}", entry_name(case_name), self.hash()))
     }
+}
+
+/// The case's name as the entries' folder names begin with it.
+pub fn entry_name(case_name: &str) -> String {
+    case_name
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect()
 }
 
 /// A run read back from the cache.

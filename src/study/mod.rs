@@ -11,6 +11,7 @@
 pub mod cache;
 pub mod compare;
 pub mod figures;
+pub mod jobs;
 pub mod metrics;
 pub mod report;
 
@@ -442,6 +443,13 @@ impl Plan {
     /// Relative cost of a run, for the progress bar: particles × steps × neighbours, which is
     /// ∝ N^1.5 at fixed h/dx and Courant number (dt ∝ h).
     pub fn estimated_cost(case: &Case, until: f64) -> f64 {
+        Self::estimated_particles(case)
+            * Self::estimated_steps(case, until)
+            * case.spec.resolution.h_over_dx.powi(2)
+    }
+
+    /// Fluid and wall particles of a run, from the case's areas.
+    pub fn estimated_particles(case: &Case) -> f64 {
         let s = &case.spec;
         let dx = case.dx();
         let fluid: f64 = s
@@ -450,9 +458,13 @@ impl Plan {
             .map(|b| (b.x[1] - b.x[0]) * (b.y[1] - b.y[0]))
             .sum();
         let walls = 2.0 * (s.tank.width + s.tank.height) * case.wall_layers() as f64 * dx;
-        let particles = (fluid + walls) / (dx * dx);
-        let steps = until * case.c0() / (s.time.cfl * case.h());
-        particles * steps * s.resolution.h_over_dx.powi(2)
+        (fluid + walls) / (dx * dx)
+    }
+
+    /// Time steps to `until` at the acoustic limit dt = cfl·h/c0 (fewer than a run takes: the
+    /// flow's speed and the force and viscous limits shorten steps).
+    pub fn estimated_steps(case: &Case, until: f64) -> f64 {
+        until * case.c0() / (case.spec.time.cfl * case.h())
     }
 }
 
@@ -478,6 +490,9 @@ pub struct Outcome {
     pub interrupted: bool,
     /// Cache entries that could not be written (the study itself went on).
     pub warnings: Vec<String>,
+    /// Runs of the plan not computed, with why (a study collected from jobs, [`Options::compute`]
+    /// false, lacks those whose job did not finish).
+    pub missing: Vec<(usize, String)>,
 }
 
 /// How [`execute`] runs.
@@ -492,6 +507,31 @@ pub struct Options<'a> {
     pub bar: ProgressBar,
     /// Times [s] at which to keep each run's snapshot (`sphlab compare`); empty for a study.
     pub frames: Vec<f64>,
+    /// Compute the runs the cache lacks; false: only read the cache (`--collect`), naming the
+    /// runs it lacks in [`Outcome::missing`].
+    pub compute: bool,
+    /// Only this run of the plan (its index), for one job of `--emit-jobs`; None: all.
+    pub only: Option<usize>,
+}
+
+impl Options<'_> {
+    /// A study that computes every run of the plan, reusing `cache`'s.
+    pub fn new<'a>(
+        cache: Option<PathBuf>,
+        code_version: String,
+        stop: &'a (dyn Fn() -> bool + Sync),
+        bar: ProgressBar,
+    ) -> Options<'a> {
+        Options {
+            cache,
+            code_version,
+            stop,
+            bar,
+            frames: Vec::new(),
+            compute: true,
+            only: None,
+        }
+    }
 }
 
 /// The study's progress bar: its length is the plan's total estimated cost, so that the ETA
@@ -509,10 +549,18 @@ const PROGRESS_UNITS: u64 = 100_000;
 
 /// Runs the plan, reusing cached runs, in the current rayon pool.
 pub fn execute(plan: &Plan, opts: &Options) -> Outcome {
+    let wanted = |k: usize| opts.only.is_none_or(|o| o == k);
     let costs: Vec<f64> = plan
         .runs
         .iter()
-        .map(|r| Plan::estimated_cost(&r.case, plan.until))
+        .enumerate()
+        .map(|(k, r)| {
+            if wanted(k) {
+                Plan::estimated_cost(&r.case, plan.until)
+            } else {
+                0.0
+            }
+        })
         .collect();
     let total: f64 = costs.iter().sum();
     let units = |done: f64| (PROGRESS_UNITS as f64 * done / total).round() as u64;
@@ -523,10 +571,14 @@ pub fn execute(plan: &Plan, opts: &Options) -> Outcome {
         records: Vec::new(),
         interrupted: false,
         warnings: Vec::new(),
+        missing: Vec::new(),
     };
     let mut done = 0.0;
     let n = plan.runs.len();
     for (k, run) in plan.runs.iter().enumerate() {
+        if !wanted(k) {
+            continue;
+        }
         if (opts.stop)() {
             outcome.interrupted = true;
             break;
@@ -573,6 +625,15 @@ pub fn execute(plan: &Plan, opts: &Options) -> Outcome {
             });
             done += costs[k];
             bar.set_position(units(done));
+            continue;
+        }
+        if !opts.compute {
+            let place = dir
+                .as_ref()
+                .map_or("no cache".into(), |d| d.display().to_string());
+            outcome
+                .missing
+                .push((k, format!("no finished run in {place}")));
             continue;
         }
         bar.set_message(format!("{}/{n} {}: setting up", k + 1, run.short));

@@ -883,6 +883,12 @@ impl Analysis<'_> {
         )
         .unwrap();
         md.push_str(&self.markdown_table());
+        if !self.outcome.missing.is_empty() {
+            writeln!(md, "\n**Missing from the table:**\n").unwrap();
+            for (k, why) in &self.outcome.missing {
+                writeln!(md, "- run {} ({}): {why}", k + 1, plan.runs[*k].label).unwrap();
+            }
+        }
         writeln!(md, "\n**Cost:** {}\n", self.cost_sentence()).unwrap();
         if recs.iter().any(|r| r.reused) {
             writeln!(
