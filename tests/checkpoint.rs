@@ -207,3 +207,54 @@ fn resume_keeps_the_case_it_started_and_refuses_missing_or_damaged_checkpoints()
     }
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// A stop that comes with the very step that reaches a probe sample's time (a signal can land
+/// there: in one of about 25 steps at L/20) must resume like any other. The run once skipped
+/// that sample and the resumed run took it before its first step, when the wall pressures that
+/// the point pressure probe reads are not yet recomputed: p_right_wall differed.
+#[test]
+fn a_stop_on_a_sample_step_resumes_exactly() {
+    use sphlab::run::Session;
+    use sphlab::run::observer::Hooks;
+    use std::ops::ControlFlow;
+    let case = common::load("dam_break").with_dx(0.0073).unwrap();
+    let interval = case.spec.time.output_interval;
+    let until = 0.5;
+    let whole = Session::start(case.clone()).run_to_end(until, &mut ());
+    // Stop on the step that lands on t = 0.46 s (sample 92), where the right wall is wet.
+    let stop_at = 92.0 * interval;
+    let mut session = Session::start(case.clone());
+    let mut stopper = Hooks {
+        after_step: |s: &Session| {
+            if s.sim().t == stop_at {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        },
+        times: Vec::new(),
+        observe: |_: &Session| {},
+    };
+    let stop = session.run_to(until, &mut stopper);
+    assert_eq!(stop, sphlab::run::Stop::Interrupted);
+    assert_eq!(
+        session.sim().t,
+        stop_at,
+        "the stop did not come on the sample's step"
+    );
+    let resumed = Session::resume(case, session.checkpoint())
+        .unwrap()
+        .run_to_end(until, &mut ());
+    let bits = |s: &sphlab::probes::ProbeSeries| -> Vec<u64> {
+        s.times
+            .iter()
+            .chain(s.values.iter().flatten())
+            .map(|v| v.to_bits())
+            .collect()
+    };
+    assert_eq!(resumed.series.times.len(), whole.series.times.len());
+    assert!(
+        bits(&resumed.series) == bits(&whole.series),
+        "the probes differ after resuming"
+    );
+}

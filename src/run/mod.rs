@@ -267,7 +267,11 @@ impl Session {
         if let Err(m) = self.health.check_with_energy_growth(&self.sim, growth) {
             return Some(Stop::Failed(format!("at t = {:.6} s: {m}", self.sim.t)));
         }
-        if flow.is_break() {
+        // A stop that comes with the leg's last step still takes the sample due there: a run
+        // resumed from here would otherwise take it before its first step, from wall pressures
+        // that the checkpoint does not hold (they are recomputed in every step).
+        let reached = self.sim.t >= leg.target - leg.tolerance;
+        if flow.is_break() && !reached {
             return Some(Stop::Interrupted);
         }
         let mut result = Ok(());
@@ -282,6 +286,9 @@ impl Session {
         }
         if let Err(e) = result {
             return Some(Stop::Failed(e));
+        }
+        if flow.is_break() {
+            return Some(Stop::Interrupted);
         }
         (leg.sample && leg.target >= until).then_some(Stop::Reached)
     }

@@ -137,8 +137,19 @@ mod tests {
 
     #[test]
     fn saddles_give_two_separate_segments() {
+        // Corners (0, 0) and (1, 1) wet, the other two dry.
         let mut g = ScalarGrid::sample([0.0, 1.0, 0.0, 1.0], 1.0, |_, _| 0.0);
-        g.values = vec![1.0, 0.0, 1.0, 0.0];
-        assert_eq!(g.iso_segments(0.5).len(), 2);
+        g.values = vec![1.0, 0.0, 0.0, 1.0];
+        let segments = g.iso_segments(0.5);
+        assert_eq!(segments.len(), 2);
+        // The mean (0.5) counts as wet: the wet diagonal stays connected, and each segment cuts
+        // off one dry corner, (1, 0) or (0, 1).
+        let cuts_off = |[a, b]: [[f64; 2]; 2], corner: [f64; 2]| {
+            let near =
+                |p: [f64; 2]| (p[0] - corner[0]).abs() + (p[1] - corner[1]).abs() <= 0.5 + 1e-12;
+            near(a) && near(b)
+        };
+        assert!(cuts_off(segments[0], [1.0, 0.0]) || cuts_off(segments[0], [0.0, 1.0]));
+        assert!(cuts_off(segments[1], [1.0, 0.0]) || cuts_off(segments[1], [0.0, 1.0]));
     }
 }
