@@ -102,3 +102,33 @@ fn variants_that_cannot_be_compared_are_one_line_errors() {
     assert!(err.contains("same tank"), "{err}");
     assert!(!out.exists(), "nothing is written for a bad command line");
 }
+
+#[test]
+fn two_case_files_of_one_tank_are_compared() {
+    let dir = scratch("cases");
+    let out = dir.join("out");
+    let o = sphlab(&[
+        "compare",
+        "--cases",
+        "dam_break,dam_break_gate",
+        "--dx",
+        "0.0146",
+        "--times",
+        "0.05",
+        "--width",
+        "320",
+        "--out",
+        out.to_str().unwrap(),
+        "--cache",
+        dir.join("cache").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    // One column per file; the gate's run is another run than the instant release's.
+    let grid = Pixmap::load_png(out.join("compare.png")).unwrap();
+    assert!((780..=820).contains(&grid.width()), "{}", grid.width());
+    let md = std::fs::read_to_string(out.join("study.md")).unwrap();
+    assert!(md.contains("dam_break_gate (dx = 0.0146 m)"), "{md}");
+    assert_eq!(err.matches("fluid particles").count(), 2, "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -151,7 +151,7 @@ fn jobs_run_with_gnu_parallel_and_collect_into_the_local_study() {
     }
 
     // A Slurm array task runs its line of jobs.txt: check the script as bash reads it, then
-    // run task 2 as Slurm would (the #SBATCH lines are comments to bash).
+    // run run 2's task as Slurm would (the #SBATCH lines are comments to bash).
     let script = std::fs::read_to_string(jobs.join("slurm.sbatch")).unwrap();
     assert!(script.contains("#SBATCH --array=1-4\n"), "{script}");
     let time = script
@@ -173,9 +173,12 @@ fn jobs_run_with_gnu_parallel_and_collect_into_the_local_study() {
     );
     std::fs::remove_dir_all(jobs.join("runs")).unwrap();
     std::fs::create_dir_all(jobs.join("runs")).unwrap();
+    // The jobs come longest first: run 2 (the second coarsest of four) is on line 3.
+    let line = lines.lines().position(|l| l.contains("--only 2 ")).unwrap() + 1;
+    assert_eq!(line, 3, "{lines}");
     let task = Command::new("bash")
         .arg(jobs.join("slurm.sbatch"))
-        .env("SLURM_ARRAY_TASK_ID", "2")
+        .env("SLURM_ARRAY_TASK_ID", line.to_string())
         .output()
         .unwrap();
     assert!(

@@ -9,7 +9,7 @@
 //!
 //! ```text
 //! DIR/case/NAME.toml   the case file's text, and the data files it names beside it
-//! DIR/jobs.txt         one command per run, its output in DIR/logs/run_K.log
+//! DIR/jobs.txt         one command per run, longest first, its output in DIR/logs/run_K.log
 //! DIR/slurm.sbatch     the same as a job array, resources from the cost of finished runs
 //! DIR/runs/            the runs, as the study cache keeps them
 //! DIR/README.md        how to run and collect them
@@ -94,8 +94,13 @@ pub fn emit(plan: &Plan, dir: &Path, opts: &JobOptions) -> Result<Vec<PathBuf>, 
     }
     std::fs::create_dir_all(dir.join("logs")).map_err(|e| io(&dir, e))?;
     std::fs::create_dir_all(runs_dir(&dir)).map_err(|e| io(&dir, e))?;
+    // Longest first: the last jobs to start are then the short ones, and the slots finish
+    // together (the longest-processing-time rule).
+    let mut order: Vec<usize> = (0..plan.runs.len()).collect();
+    let cost = |k: usize| Plan::estimated_cost(&plan.runs[k].case, plan.until);
+    order.sort_by(|&a, &b| cost(b).total_cmp(&cost(a)));
     let mut jobs = String::new();
-    for k in 0..plan.runs.len() {
+    for k in order {
         let mut words = vec![
             opts.exe.display().to_string(),
             "study".into(),
