@@ -157,8 +157,9 @@ enum Command {
                       variant, the fluid fraction's 0.5 iso-line that the probes use, in one \
                       panel, one colour-blind-safe colour per variant), the probe charts of \
                       `render` with every variant's curves over the experiments (front.png, \
-                      heights.png, pressures.png, ...), and study.csv and study.md (cost and \
-                      error of each variant, as `sphlab study` reports them).\n\n\
+                      heights.png, pressures.png, ...), and study.csv, study.md, \
+                      cost_accuracy.png and convergence.png (cost and error of each variant, \
+                      as `sphlab study` reports them).\n\n\
                       The variants: --vary KNOB=a,b[,c...] (the knobs of `sphlab study`) at the \
                       case's dx or --dx; --dx-list a,b (resolutions); or --cases A,B (case \
                       files of the same tank, each at its own dx). Runs already done with the \

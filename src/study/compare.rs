@@ -7,7 +7,8 @@
 //! - `outlines.png`: at each time the free surface of every run in one panel
 //!   ([`frame::outlines`]), so that a reader sees where they part;
 //! - the probe charts of the render command with every run's curves ([`figures::overlay`]);
-//! - study.csv and study.md, the runs' costs and errors as `sphlab study` reports them.
+//! - study.csv, study.md, cost_accuracy.png and convergence.png, the runs' costs and errors as
+//!   `sphlab study` reports them.
 
 use super::{Outcome, Plan, PlannedRun, report};
 use crate::case::Case;
@@ -185,7 +186,7 @@ pub fn write_outputs(
         put(fig.file, png(pixmap))?;
     }
     let analysis = report::analyse(plan, outcome);
-    put("study.csv", Ok(analysis.csv().into_bytes()))?;
-    put("study.md", Ok(analysis.markdown(command).into_bytes()))?;
+    let study = super::write_outputs(out, &analysis, command).map_err(|e| io(out, e))?;
+    written.extend(study);
     Ok(written)
 }
