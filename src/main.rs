@@ -116,18 +116,6 @@ enum Command {
         /// Particle spacing in metres (overrides the case's resolution.dx).
         #[arg(long, allow_hyphen_values = true)]
         dx: Option<f64>,
-        /// Comma-separated times in seconds to draw frames at, each within [0, 10 × the case's
-        /// time.end].
-        #[arg(
-            long,
-            value_name = "T1,T2,...",
-            default_value = "0.2,0.4,0.6,0.8",
-            allow_hyphen_values = true
-        )]
-        times: String,
-        /// Field that colours the particles: speed, pressure or density.
-        #[arg(long, value_name = "FIELD", default_value = "speed")]
-        color: String,
         /// Width of each frame in pixels.
         #[arg(
             long,
@@ -136,9 +124,6 @@ enum Command {
             allow_hyphen_values = true
         )]
         width: String,
-        /// Run on to this time so that the charts cover more [default: the last of --times].
-        #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
-        until: Option<f64>,
         /// Output folder [default: renders/<case name>].
         #[arg(long)]
         out: Option<PathBuf>,
@@ -188,17 +173,6 @@ enum Command {
         /// Particle spacing in metres of every variant [default: each case's resolution.dx].
         #[arg(long, allow_hyphen_values = true, conflicts_with = "dx_list")]
         dx: Option<f64>,
-        /// Comma-separated times in seconds, one row each.
-        #[arg(
-            long,
-            value_name = "T1,T2,...",
-            default_value = "0.2,0.4,0.6,0.8",
-            allow_hyphen_values = true
-        )]
-        times: String,
-        /// Field that colours the particles: speed, pressure or density.
-        #[arg(long, value_name = "FIELD", default_value = "speed")]
-        color: String,
         /// Width of each column in pixels (outlines.png is at least twice the narrowest frame).
         #[arg(
             long,
@@ -207,9 +181,6 @@ enum Command {
             allow_hyphen_values = true
         )]
         width: String,
-        /// Run on to this time so that the charts cover more [default: the last of --times].
-        #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
-        until: Option<f64>,
         /// Output folder [default: out/compare_<case name>].
         #[arg(long)]
         out: Option<PathBuf>,
@@ -349,9 +320,24 @@ enum Command {
     },
 }
 
-/// How frames are cut and drawn, for `render` and `compare`.
+/// When frames are drawn and how they are cut and coloured, for `render` and `compare`.
 #[derive(Args, Debug)]
 struct Framing {
+    /// Comma-separated times in seconds to draw (frames, or compare's rows), each within
+    /// [0, 10 × the case's time.end].
+    #[arg(
+        long,
+        value_name = "T1,T2,...",
+        default_value = "0.2,0.4,0.6,0.8",
+        allow_hyphen_values = true
+    )]
+    times: String,
+    /// Field that colours the particles: speed, pressure or density.
+    #[arg(long, value_name = "FIELD", default_value = "speed")]
+    color: String,
+    /// Run on to this time so that the charts cover more [default: the last of --times].
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+    until: Option<f64>,
     /// Draw only this part of the tank: X0,X1,Y0,Y1 in metres (e.g. the impact corner).
     #[arg(long, value_name = "X0,X1,Y0,Y1", allow_hyphen_values = true)]
     crop: Option<String>,
@@ -359,6 +345,20 @@ struct Framing {
     /// print in black and white, as the seed paper's figures).
     #[arg(long, value_name = "VIEW", default_value = "particles")]
     view: String,
+}
+
+impl Framing {
+    /// The render options for `case` (`until` the run's end), checked; every error one line.
+    fn render_options(
+        &self,
+        case: &Case,
+        width: &str,
+        until: Option<f64>,
+        out: Option<PathBuf>,
+    ) -> Result<RenderOptions, String> {
+        RenderOptions::parse(case, &self.times, &self.color, width, until, out)
+            .and_then(|o| o.framing(case, self.crop.as_deref(), &self.view))
+    }
 }
 
 /// Exit code for bad input (a case file or an argument), as opposed to a failed run (1).
@@ -407,17 +407,13 @@ fn main() -> ExitCode {
         Command::Render {
             case,
             dx,
-            times,
-            color,
             width,
-            until,
             out,
             threads,
             framing,
         } => load_case(&case, dx)
             .and_then(|case| {
-                let opts = RenderOptions::parse(&case, &times, &color, &width, until, out)
-                    .and_then(|o| o.framing(&case, framing.crop.as_deref(), &framing.view));
+                let opts = framing.render_options(&case, &width, framing.until, out);
                 Ok((case, opts.map_err(bad)?))
             })
             .and_then(|(case, opts)| render(&case, &opts, threads.as_deref())),
@@ -427,10 +423,7 @@ fn main() -> ExitCode {
             dx_list,
             cases,
             dx,
-            times,
-            color,
             width,
-            until,
             out,
             cache,
             threads,
@@ -443,10 +436,7 @@ fn main() -> ExitCode {
                 cases,
                 dx,
             },
-            &times,
-            &color,
             &width,
-            until,
             out,
             cache,
             framing,
@@ -950,13 +940,9 @@ impl Variants {
 }
 
 /// Runs (or reuses) the variants with their snapshots and writes the comparison's pictures.
-#[allow(clippy::too_many_arguments)]
 fn compare(
     variants: Variants,
-    times: &str,
-    color: &str,
     width: &str,
-    until: Option<f64>,
     out: Option<PathBuf>,
     cache_dir: PathBuf,
     framing: Framing,
@@ -965,14 +951,14 @@ fn compare(
     use sphlab::study::{self, cache, compare};
     // The runs end at the last frame unless told otherwise (RenderOptions checks the times
     // against the case below).
-    let last = pipeline::parse_times(times, f64::INFINITY)
+    let last = pipeline::parse_times(&framing.times, f64::INFINITY)
         .map_err(bad)?
         .last()
         .copied();
-    let plan = variants.plan(until.or(last))?;
+    let plan = variants.plan(framing.until.or(last))?;
     let out = out.unwrap_or_else(|| Path::new("out").join(format!("compare_{}", plan.case.name())));
-    let opts = RenderOptions::parse(&plan.case, times, color, width, Some(plan.until), Some(out))
-        .and_then(|o| o.framing(&plan.case, framing.crop.as_deref(), &framing.view))
+    let opts = framing
+        .render_options(&plan.case, width, Some(plan.until), Some(out))
         .map_err(bad)?;
     let pool = thread_pool(threads)?;
     writable(&opts.out)?;

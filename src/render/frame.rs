@@ -308,15 +308,7 @@ pub fn grid(
     }
     for (r, &t) in times.iter().enumerate() {
         let row_top = top + r as f32 * row_height;
-        draw_text(
-            &mut pixmap,
-            &format!("t = {t:.2} s"),
-            MARGIN,
-            row_top + 5.0,
-            Anchor::TopLeft,
-            TextStyle::Title,
-            INK,
-        );
+        time_label(&mut pixmap, t, row_top + 5.0);
         for (c, cell) in cells[r].iter().enumerate() {
             let left = MARGIN + c as f32 * column + AXIS_LEFT;
             let layout = SceneLayout::fit(world, left, row_top + HEADER, scene_width);
@@ -408,15 +400,7 @@ pub fn outlines(
     }
     for (r, &t) in times.iter().enumerate() {
         let row_top = top + r as f32 * row_height;
-        draw_text(
-            &mut pixmap,
-            &format!("t = {t:.2} s"),
-            MARGIN,
-            row_top + 5.0,
-            Anchor::TopLeft,
-            TextStyle::Title,
-            INK,
-        );
+        time_label(&mut pixmap, t, row_top + 5.0);
         let surfaces: Vec<(&Snapshot, [u8; 3])> = cells[r]
             .iter()
             .zip(colours)
@@ -434,6 +418,20 @@ pub fn outlines(
         }
     }
     pixmap
+}
+
+/// "t = 0.20 s" at the left margin, its top at `y`.
+fn time_label(pixmap: &mut Pixmap, t: f64, y: f32) {
+    let text = format!("t = {t:.2} s");
+    draw_text(
+        pixmap,
+        &text,
+        MARGIN,
+        y,
+        Anchor::TopLeft,
+        TextStyle::Title,
+        INK,
+    );
 }
 
 /// A title at the top left, in the largest style in which it fits the image's width.
@@ -484,17 +482,8 @@ fn header(pixmap: &mut Pixmap, snap: &Snapshot, layout: &SceneLayout, with_names
         0.0
     };
     let y = layout.top - HEADER - below + 5.0;
-    let time = format!("t = {:.2} s", snap.t);
     let (left, right) = (MARGIN, width as f32 - MARGIN);
-    draw_text(
-        pixmap,
-        &time,
-        left,
-        y,
-        Anchor::TopLeft,
-        TextStyle::Title,
-        INK,
-    );
+    time_label(pixmap, snap.t, y);
     if with_names {
         let text = names(&snap.scene);
         if below > 0.0 {

@@ -74,7 +74,8 @@ impl ColorRange {
     /// would otherwise wash out the whole picture). Speed starts at 0, pressure at 0 or its 5 %
     /// quantile if that is negative; density is centred on the rest density and covers its
     /// 0.5 % to 99.5 % quantiles.
-    pub fn of(field: Field, snaps: &[Snapshot]) -> Self {
+    pub fn of<'a>(field: Field, snaps: impl IntoIterator<Item = &'a Snapshot>) -> Self {
+        let snaps: Vec<&Snapshot> = snaps.into_iter().collect();
         let mut all: Vec<f64> = snaps
             .iter()
             .flat_map(|s| field.values(s))

@@ -142,13 +142,8 @@ pub fn write_outputs(
     };
     let png = |p: tiny_skia::Pixmap| p.encode_png().map_err(std::io::Error::other);
     let cells = cells(plan, outcome, &opts.times);
-    let all: Vec<Snapshot> = cells
-        .iter()
-        .flatten()
-        .flatten()
-        .map(|s| (*s).clone())
-        .collect();
-    let style = opts.style(ColorRange::of(opts.field, &all));
+    let shown = cells.iter().flatten().flatten().copied();
+    let style = opts.style(ColorRange::of(opts.field, shown));
     let columns: Vec<String> = plan.runs.iter().map(|r| r.label.clone()).collect();
     let title = title(plan);
     put(

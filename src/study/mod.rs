@@ -18,6 +18,7 @@ pub mod report;
 use crate::case::Case;
 use crate::output::RunSummary;
 use crate::probes::ProbeSeries;
+use crate::render::pipeline::Snapshots;
 use crate::run::Session;
 use crate::run::observer::Hooks;
 use crate::snapshot::{Scene, Snapshot};
@@ -652,17 +653,14 @@ pub fn execute(plan: &Plan, opts: &Options) -> Outcome {
                 ControlFlow::Continue(())
             }
         };
-        let mut scene: Option<Arc<Scene>> = None;
-        let mut frames = Vec::new();
-        let mut watch = Hooks {
+        let watch = Hooks {
             after_step: tick,
-            times: opts.frames.clone(),
-            observe: |s: &Session| {
-                let scene = scene.get_or_insert_with(|| Arc::new(Scene::new(s.case(), s.sim())));
-                frames.push(Snapshot::take(scene, s.sim()).with_surface(s.sim()));
-            },
+            times: Vec::new(),
+            observe: |_: &Session| {},
         };
-        let out = Session::start(run.case.clone()).run_to_end(until, &mut watch);
+        let mut frames = Snapshots::at(&opts.frames, true);
+        let out = Session::start(run.case.clone()).run_to_end(until, &mut (watch, &mut frames));
+        let frames = frames.snaps;
         if out.summary.interrupted {
             outcome.interrupted = true;
             break;
