@@ -184,9 +184,9 @@ pub struct Pairs {
     pub candidates: u64,
     /// Share of candidates within the support: what the lists' skin does not waste.
     pub hit_ratio: f64,
-    /// Pair evaluations per step: forces (fluid + wall neighbours), wall pressure (each
-    /// fluid–wall pair seen from the wall), density rate (fluid + wall neighbours):
-    /// 2·fluid_fluid + 3·fluid_wall.
+    /// Pair evaluations per step: forces (each fluid pair once, for both particles, and the wall
+    /// neighbours), wall pressure (each fluid–wall pair seen from the wall), density rate (as the
+    /// forces): fluid_fluid + 3·fluid_wall.
     pub evaluations_per_step: u64,
 }
 
@@ -595,14 +595,17 @@ pub fn count_pairs(sim: &Simulation) -> Pairs {
         .iter()
         .fold((0, 0, 0), |a, c| (a.0 + c.0, a.1 + c.1, a.2 + c.2));
     let n = fluid.len().max(1) as f64;
+    // The lists hold each fluid pair once: i's neighbours j and j's neighbour i.
+    let listed = ff;
+    let ff = 2 * listed;
     Pairs {
         fluid_fluid: ff,
         fluid_wall: fw,
         fluid_fluid_per_particle: ff as f64 / n,
         fluid_wall_per_particle: fw as f64 / n,
         candidates,
-        hit_ratio: (ff + fw) as f64 / candidates.max(1) as f64,
-        evaluations_per_step: 2 * ff + 3 * fw,
+        hit_ratio: (listed + fw) as f64 / candidates.max(1) as f64,
+        evaluations_per_step: ff + 3 * fw,
     }
 }
 

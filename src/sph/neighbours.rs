@@ -1,12 +1,18 @@
 //! Neighbour search in two levels (Verlet 1967; the cell-linked list of Hockney & Eastwood).
 //!
 //! A uniform grid of cells one *list radius* wide (kernel support + a skin), fitted to the fluid,
-//! finds candidates. From it every fluid particle keeps a list of the fluid and wall particles
-//! within the list radius, and every wall particle a list of its fluid neighbours. The lists stay
-//! complete while no particle has moved more than half the skin since they were built, so they
-//! are rebuilt only every few steps; each rebuild first re-sorts the fluid by cell so that
-//! neighbours sit close in memory. The force and density loops then visit ~1.2× the true
-//! neighbours instead of the ~3× that a 3×3 block of support-wide cells holds.
+//! finds candidates. From it every fluid particle keeps a list of its wall particles and of the
+//! fluid particles within the list radius that come after it in the cell order (each fluid pair
+//! once: the loops add a pair's term to both particles), and every wall particle a list of its
+//! fluid neighbours. The lists stay complete while no particle has moved more than half the skin
+//! since they were built, so they are rebuilt only every few steps; each rebuild first re-sorts
+//! the fluid by cell so that neighbours sit close in memory. The force and density loops then
+//! visit ~1.2× the true neighbours instead of the ~3× that a 3×3 block of support-wide cells
+//! holds.
+//!
+//! The fluid's lists are kept per row of cells: a row's pairs reach only into itself and the next
+//! row, so the loops run the even rows in parallel, then the odd ones, and no two threads ever
+//! add to the same particle ([`NeighbourLists::par_pairs_with`]).
 //!
 //! The lists go stale when two particles may have closed in by more than the skin, or a particle
 //! moved towards a wall by more than the skin. Each particle's displacement since the build is
@@ -262,13 +268,16 @@ fn retain_from(out: &mut Vec<u32>, start: usize, keep: impl Fn(u32) -> bool) {
 }
 
 /// For each particle of a set, the indices of its candidate fluid neighbours, then of its wall
-/// neighbours. Stored in blocks of consecutive particles, each built and read by one task. As the
-/// fluid is sorted by cell, a block's neighbours span a few thousand indices: they are stored as
-/// 16-bit offsets from the block's smallest index (half the memory and memory traffic of plain
-/// indices), and as plain indices only in a block where they would not fit.
+/// neighbours. Stored in blocks of consecutive particles, each built and read by one task: for
+/// the fluid one block per row of cells, for the walls blocks of [`BLOCK`]. As the fluid is sorted
+/// by cell, a block's neighbours span a few thousand indices: they are stored as 16-bit offsets
+/// from the block's smallest index (half the memory and memory traffic of plain indices), and as
+/// plain indices only in a block where they would not fit.
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourLists {
     blocks: Vec<ListBlock>,
+    /// Block b holds the lists of particles `firsts[b]..firsts[b + 1]`.
+    firsts: Vec<u32>,
 }
 
 #[derive(Clone, Debug, Default)]
@@ -403,6 +412,15 @@ impl ListBlock {
         }
     }
 
+    /// Each particle's (fluid, wall) lists, in order.
+    #[inline(always)]
+    fn iter(&self) -> impl Iterator<Item = (Near<'_>, Near<'_>)> {
+        let begins = std::iter::once(0).chain(self.ends.iter().map(|&(_, end)| end as usize));
+        begins
+            .zip(&self.ends)
+            .map(|(begin, &(fluid_end, end))| self.lists(begin, fluid_end as usize, end as usize))
+    }
+
     #[inline(always)]
     fn lists(&self, begin: usize, fluid_end: usize, end: usize) -> (Near<'_>, Near<'_>) {
         if self.is_wide {
@@ -420,24 +438,30 @@ impl ListBlock {
 }
 
 impl NeighbourLists {
-    /// Rebuilds the lists of n particles: `fluid(i, out)` and `walls(i, out)` push the candidates
-    /// in ascending order.
+    /// Rebuilds the lists of the particles `firsts[0]..firsts[last]`, block b holding those from
+    /// `firsts[b]` to `firsts[b + 1]`: `fluid(b, i, out)` and `walls(i, out)` push particle i's
+    /// candidates in ascending order.
     pub fn build(
         &mut self,
-        n: usize,
-        fluid: impl Fn(usize, &mut Vec<u32>) + Sync,
+        firsts: &[u32],
+        fluid: impl Fn(usize, usize, &mut Vec<u32>) + Sync,
         walls: impl Fn(usize, &mut Vec<u32>) + Sync,
     ) {
-        self.blocks.resize_with(n.div_ceil(BLOCK), Default::default);
+        self.firsts.clear();
+        self.firsts.extend_from_slice(firsts);
+        let blocks = firsts.len().saturating_sub(1);
+        self.blocks.resize_with(blocks, Default::default);
+        self.blocks.truncate(blocks);
         self.blocks
             .par_iter_mut()
+            .zip(firsts.par_windows(2))
             .enumerate()
-            .for_each(|(b, block)| {
+            .for_each(|(b, (block, range))| {
                 COLLECT.with_borrow_mut(|items| {
                     items.clear();
                     block.ends.clear();
-                    for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
-                        fluid(i, items);
+                    for i in range[0] as usize..range[1] as usize {
+                        fluid(b, i, items);
                         let fluid_end = items.len() as u32;
                         walls(i, items);
                         block.ends.push((fluid_end, items.len() as u32));
@@ -445,6 +469,13 @@ impl NeighbourLists {
                     block.pack(items);
                 })
             });
+    }
+
+    /// Block boundaries of `n` particles in blocks of [`BLOCK`].
+    pub fn uniform_blocks(n: usize, firsts: &mut Vec<u32>) {
+        firsts.clear();
+        firsts.extend((0..n.div_ceil(BLOCK)).map(|b| (b * BLOCK) as u32));
+        firsts.push(n as u32);
     }
 
     /// out[i] = f(i, fluid neighbours of i, wall neighbours of i), in parallel over blocks.
@@ -458,28 +489,85 @@ impl NeighbourLists {
         });
     }
 
-    /// [`NeighbourLists::par_map`] with a scratch value made once per block (of 128 particles)
-    /// and handed to every call of the block, for loops that stage data in local buffers.
+    /// [`NeighbourLists::par_map`] with a scratch value made once per block and handed to every
+    /// call of the block, for loops that stage data in local buffers.
     pub fn par_map_with<T: Send, S: Default>(
         &self,
         out: &mut [T],
         f: impl Fn(&mut S, usize, Near<'_>, Near<'_>) -> T + Sync,
     ) {
-        debug_assert_eq!(self.blocks.len(), out.len().div_ceil(BLOCK));
         self.blocks
             .par_iter()
-            .zip(out.par_chunks_mut(BLOCK))
+            .zip(self.split(out))
             .enumerate()
             .for_each(|(b, (block, out))| {
                 let mut scratch = S::default();
-                let mut begin = 0;
-                for (k, (o, &(fluid_end, end))) in out.iter_mut().zip(&block.ends).enumerate() {
-                    let (fluid_end, end) = (fluid_end as usize, end as usize);
-                    let (near_fluid, near_walls) = block.lists(begin, fluid_end, end);
-                    *o = f(&mut scratch, b * BLOCK + k, near_fluid, near_walls);
-                    begin = end;
+                let first = self.firsts[b] as usize;
+                for (k, (o, (near_fluid, near_walls))) in
+                    out.iter_mut().zip(block.iter()).enumerate()
+                {
+                    *o = f(&mut scratch, first + k, near_fluid, near_walls);
                 }
             });
+    }
+
+    /// For lists that hold each fluid pair once, in the list of its lower index, and whose blocks
+    /// reach only into themselves and the next block (the fluid's rows of cells): calls
+    /// `f(scratch, block, own, next)` once per block, where `own` is the block's part of `out`
+    /// and `next` the next block's, first for the even blocks (after setting their and the next
+    /// blocks' parts to `init`), then for the odd ones. No two tasks of a phase write the same
+    /// particle, and each particle's terms arrive in an order fixed by the lists alone: the sums
+    /// do not depend on the number of threads.
+    pub fn par_pairs_with<T: Send + Sync + Copy, S: Default>(
+        &self,
+        out: &mut [T],
+        init: T,
+        f: impl Fn(&mut S, BlockLists<'_>, &mut [T], &mut [T]) + Sync,
+    ) {
+        let mut parts = self.split(out);
+        let run = |b: usize, pair: &mut [&mut [T]], fresh: bool| {
+            let (own, rest) = pair.split_first_mut().expect("chunks are not empty");
+            let next: &mut [T] = match rest.first_mut() {
+                Some(next) => next,
+                None => &mut [],
+            };
+            if fresh {
+                own.fill(init);
+                next.fill(init);
+            }
+            let lists = BlockLists {
+                block: &self.blocks[b],
+                first: self.firsts[b] as usize,
+            };
+            f(&mut S::default(), lists, own, next);
+        };
+        parts
+            .par_chunks_mut(2)
+            .enumerate()
+            .for_each(|(k, pair)| run(2 * k, pair, true));
+        if parts.len() > 1 {
+            parts[1..]
+                .par_chunks_mut(2)
+                .enumerate()
+                .for_each(|(k, pair)| run(2 * k + 1, pair, false));
+        }
+    }
+
+    /// `out` cut into the blocks' parts.
+    fn split<'a, T>(&self, mut out: &'a mut [T]) -> Vec<&'a mut [T]> {
+        debug_assert_eq!(
+            out.len(),
+            self.firsts.last().map_or(0, |&n| n as usize),
+            "one output per particle"
+        );
+        let mut parts = Vec::with_capacity(self.blocks.len());
+        for range in self.firsts.windows(2) {
+            let (part, rest) =
+                std::mem::take(&mut out).split_at_mut((range[1] - range[0]) as usize);
+            parts.push(part);
+            out = rest;
+        }
+        parts
     }
 
     /// Blocks whose neighbours span too many indices for 16-bit offsets.
@@ -489,11 +577,31 @@ impl NeighbourLists {
 
     pub fn heap_bytes(&self) -> usize {
         vec_bytes(&self.blocks)
+            + vec_bytes(&self.firsts)
             + self
                 .blocks
                 .iter()
                 .map(|b| vec_bytes(&b.ends) + vec_bytes(&b.narrow) + vec_bytes(&b.wide))
                 .sum::<usize>()
+    }
+}
+
+/// One block of [`NeighbourLists`], as [`NeighbourLists::par_pairs_with`] hands it out.
+#[derive(Clone, Copy)]
+pub struct BlockLists<'a> {
+    block: &'a ListBlock,
+    /// Index of the block's first particle.
+    pub first: usize,
+}
+
+impl<'a> BlockLists<'a> {
+    /// (i, fluid neighbours of i, wall neighbours of i) for each particle of the block, in order.
+    pub fn iter(self) -> impl Iterator<Item = (usize, Near<'a>, Near<'a>)> {
+        let first = self.first;
+        self.block
+            .iter()
+            .enumerate()
+            .map(move |(k, (f, w))| (first + k, f, w))
     }
 }
 
@@ -552,6 +660,30 @@ pub struct NeighbourState {
     pub rebuilds: u64,
     /// When the lists were last built: where moving walls stood then follows from it.
     pub built_at: f64,
+}
+
+/// [`NeighbourState`] borrowed, for writing a checkpoint without a copy.
+#[derive(Clone, Copy, Debug)]
+pub struct NeighbourView<'a> {
+    pub grid_lo: DVec2,
+    pub grid_hi: DVec2,
+    pub fluid_cells: &'a [u32],
+    pub displacement: &'a [Vec2],
+    pub rebuilds: u64,
+    pub built_at: f64,
+}
+
+impl NeighbourState {
+    pub fn view(&self) -> NeighbourView<'_> {
+        NeighbourView {
+            grid_lo: self.grid_lo,
+            grid_hi: self.grid_hi,
+            fluid_cells: &self.fluid_cells,
+            displacement: &self.displacement,
+            rebuilds: self.rebuilds,
+            built_at: self.built_at,
+        }
+    }
 }
 
 /// The grid, the cell ranges of fluid and walls, and the neighbour lists.
@@ -726,38 +858,58 @@ impl Neighbourhood {
         let r2 = radius * radius;
         let mut fluid_lists = std::mem::take(&mut self.fluid_lists);
         let mut wall_lists = std::mem::take(&mut self.wall_lists);
+        let mut firsts = std::mem::take(&mut self.keys);
         let this = &*self;
-        let fluid_within = |x: DVec2, skip: usize, out: &mut Vec<u32>| {
-            this.grid
-                .for_each_range_within_cells(&this.fluid_cells, x, reach, |range| {
-                    // A row of cells is a contiguous range: test its distances in lockstep
-                    // (contiguous loads, vectorised), then keep the near ones without a branch
-                    // (about a third are not near, unpredictably): write each, advance if near.
-                    let mut start = range.start;
-                    while start < range.end {
-                        let n = (range.end - start).min(CHUNK);
-                        let mut near = [false; CHUNK];
-                        for (near, p) in near.iter_mut().zip(&fluid[start..start + n]) {
-                            *near = (x - *p).length_squared() < r2;
-                        }
-                        let len = out.len();
-                        out.resize(len + n, 0);
-                        let mut kept = len;
-                        for (k, &near) in near[..n].iter().enumerate() {
-                            let j = start + k;
-                            out[kept] = j as u32;
-                            kept += usize::from(near && j != skip);
-                        }
-                        out.truncate(kept);
-                        start += n;
-                    }
-                });
+        let (nx, ny) = (this.grid.nx, this.grid.ny);
+        let cells = &this.fluid_cells;
+        // A contiguous range of the fluid: test its distances to x in lockstep (contiguous
+        // loads, vectorised), then keep the near ones without a branch (about a third are not
+        // near, unpredictably): write each, advance if near.
+        let near_in = |x: DVec2, range: std::ops::Range<usize>, skip: usize, out: &mut Vec<u32>| {
+            let mut start = range.start;
+            while start < range.end {
+                let n = (range.end - start).min(CHUNK);
+                let mut near = [false; CHUNK];
+                for (near, p) in near.iter_mut().zip(&fluid[start..start + n]) {
+                    *near = (x - *p).length_squared() < r2;
+                }
+                let len = out.len();
+                out.resize(len + n, 0);
+                let mut kept = len;
+                for (k, &near) in near[..n].iter().enumerate() {
+                    let j = start + k;
+                    out[kept] = j as u32;
+                    kept += usize::from(near && j != skip);
+                }
+                out.truncate(kept);
+                start += n;
+            }
         };
+        // The fluid's blocks are its rows of cells (and last, the particles outside the grid,
+        // which have no neighbours). Each pair is listed once, by its lower index: particle i
+        // of cell (cx, cy) lists the later particles of cells cx - 1..=cx + 1 of rows cy and
+        // cy + 1, all of which come after it in the cell order. The cells are those the sort
+        // put the particles in (for a restored run, those of the last rebuild, with `radius`
+        // grown to cover the moves since), so a block only reaches into itself and the next.
+        firsts.clear();
+        firsts.extend((0..=ny).map(|row| cells[row * nx]));
+        firsts.push(fluid.len() as u32);
         fluid_lists.build(
-            fluid.len(),
-            |i, out| {
+            &firsts,
+            |row, i, out| {
+                if row >= ny {
+                    return;
+                }
+                let row_cells = &cells[row * nx..=(row + 1) * nx];
+                let cx = row_cells.partition_point(|&s| s as usize <= i) - 1;
+                let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(nx - 1));
                 let start = out.len();
-                fluid_within(fluid[i], i, out);
+                near_in(fluid[i], i + 1..row_cells[x1 + 1] as usize, usize::MAX, out);
+                if row + 1 < ny {
+                    let next = &cells[(row + 1) * nx..];
+                    let range = next[x0] as usize..next[x1 + 1] as usize;
+                    near_in(fluid[i], range, usize::MAX, out);
+                }
                 if !S::SEES_ALL {
                     retain_from(out, start, |j| sight.fluid_pair(i, j as usize));
                 }
@@ -781,11 +933,16 @@ impl Neighbourhood {
                 }
             },
         );
+        NeighbourLists::uniform_blocks(walls.len(), &mut firsts);
         wall_lists.build(
-            walls.len(),
-            |w, out| {
+            &firsts,
+            |_, w, out| {
                 let start = out.len();
-                fluid_within(walls[w], usize::MAX, out);
+                let x = walls[w];
+                this.grid
+                    .for_each_range_within_cells(cells, x, reach, |range| {
+                        near_in(x, range, usize::MAX, out)
+                    });
                 if !S::SEES_ALL {
                     retain_from(out, start, |f| sight.wall_pair(w, f as usize));
                 }
@@ -794,6 +951,7 @@ impl Neighbourhood {
         );
         self.fluid_lists = fluid_lists;
         self.wall_lists = wall_lists;
+        self.keys = firsts;
         self.rebuilds += 1;
     }
 
@@ -816,6 +974,18 @@ impl Neighbourhood {
             });
     }
 
+    pub fn view(&self) -> NeighbourView<'_> {
+        let (grid_lo, grid_hi) = self.grid.bounds();
+        NeighbourView {
+            grid_lo,
+            grid_hi,
+            fluid_cells: &self.fluid_cells,
+            displacement: &self.displacement,
+            rebuilds: self.rebuilds,
+            built_at: self.built_at,
+        }
+    }
+
     pub fn save(&self) -> NeighbourState {
         let (grid_lo, grid_hi) = self.grid.bounds();
         NeighbourState {
@@ -832,9 +1002,10 @@ impl Neighbourhood {
     /// were saved in, then rebuilds the lists from the current positions (with `plates` placed
     /// where they stood at the last build, and `walls` too). Until the next rebuild
     /// a pair can close in by the skin from the build and the particles have moved up to the skin
-    /// since, so the lists take every pair within the list radius plus the skin (candidates two
-    /// cells around): the saved run's lists hold the same pairs within the support, in the same
-    /// order, and the extra ones beyond it add exact zeros, so the sums come out the same.
+    /// since, so the lists take every pair within the list radius plus the skin (fluid pairs from
+    /// the cells the saved ranges put the particles in, walls from two cells around): the saved
+    /// run's lists hold the same pairs within the support, in the same order and the same rows,
+    /// and the extra ones beyond it add exact zeros, so the sums come out the same.
     pub fn restore(
         &mut self,
         s: NeighbourState,
@@ -938,7 +1109,12 @@ mod tests {
             .par_map(&mut out, |_, f, w| (f.to_vec(), w.to_vec()));
         assert_eq!(nb.fluid_lists.wide_blocks(), 0);
         for (i, (f, w)) in out.iter().enumerate() {
-            assert_eq!(*f, brute(&fluid, fluid[i], radius, i), "fluid of {i}");
+            // Each fluid pair once, in the list of its lower index.
+            let later: Vec<u32> = brute(&fluid, fluid[i], radius, i)
+                .into_iter()
+                .filter(|&j| j as usize > i)
+                .collect();
+            assert_eq!(*f, later, "fluid of {i}");
             assert_eq!(
                 *w,
                 brute(&walls, fluid[i], radius, usize::MAX),
@@ -967,7 +1143,12 @@ mod tests {
                 .par_map(&mut out, |_, f, w| (f.to_vec(), w.to_vec()));
             for (i, (fl, wl)) in out.iter().enumerate() {
                 for j in brute(moved, moved[i], support, i) {
-                    assert!(fl.contains(&j), "pair {i}-{j} lost");
+                    let listed = if j as usize > i {
+                        fl.contains(&j)
+                    } else {
+                        out[j as usize].0.contains(&(i as u32))
+                    };
+                    assert!(listed, "pair {i}-{j} lost");
                 }
                 for w in brute(&walls, moved[i], support, usize::MAX) {
                     assert!(wl.contains(&w), "wall pair {i}-{w} lost");

@@ -6,7 +6,7 @@
 use super::config::SolverConfig;
 use super::effects::{self, DensityTerm, MomentumTerm, Pair, Tait, WithTerms, pressure};
 use super::kernel::{Kernel, WithKernel};
-use super::neighbours::{CHUNK, Near, NeighbourLists, Neighbourhood};
+use super::neighbours::{BlockLists, CHUNK, Near, NeighbourLists, Neighbourhood};
 use super::particles::{Fluid, WallState, Walls};
 use super::walls::{self, AtRest, Moving, WallKinematics};
 use glam::DVec2;
@@ -268,11 +268,36 @@ struct Inputs<'a> {
     walls: &'a Walls,
 }
 
-/// A pass over the fluid, one particle at a time; the dispatch below compiles it for the chosen
-/// instruction set. The inputs travel as separate arguments so that the compiler knows they do
-/// not alias the scratch buffers the loops write.
+/// Where a block's terms go: its own particles' sums, and those of the next block, which its
+/// particles' lists reach into (see [`NeighbourLists::par_pairs_with`]).
+struct Sums<'a, T> {
+    own: &'a mut [T],
+    next: &'a mut [T],
+    /// Index of the block's first particle.
+    first: usize,
+}
+
+impl<T> Sums<'_, T> {
+    #[inline(always)]
+    fn of(&mut self, j: usize) -> &mut T {
+        let k = j - self.first;
+        let own = self.own.len();
+        if k < own {
+            &mut self.own[k]
+        } else {
+            &mut self.next[k - own]
+        }
+    }
+}
+
+/// A pass over the fluid, one particle at a time, each fluid pair evaluated once (by the pair's
+/// lower index, which adds the pair's term to both sums); the dispatch below compiles it for the
+/// chosen instruction set. The inputs travel as separate arguments so that the compiler knows
+/// they do not alias the scratch buffers the loops write.
 trait Pass: Sync {
-    type Out: Send;
+    type Out: Send + Sync + Copy;
+    /// What a sum starts from.
+    fn init(&self, body: DVec2) -> Self::Out;
     #[allow(clippy::too_many_arguments)]
     fn particle(
         &self,
@@ -283,7 +308,8 @@ trait Pass: Sync {
         body: DVec2,
         fluid: &Fluid,
         walls: &Walls,
-    ) -> Self::Out;
+        sums: &mut Sums<'_, Self::Out>,
+    );
 }
 
 /// dv/dt, the body force included.
@@ -295,6 +321,9 @@ impl<K: Kernel, V: MomentumTerm, VW: MomentumTerm, D: DensityTerm> Pass
     for Accelerations<'_, Fused<K, V, VW, D>>
 {
     type Out = DVec2;
+    fn init(&self, body: DVec2) -> DVec2 {
+        body
+    }
     #[inline(always)]
     fn particle(
         &self,
@@ -302,13 +331,13 @@ impl<K: Kernel, V: MomentumTerm, VW: MomentumTerm, D: DensityTerm> Pass
         i: usize,
         near_fluid: Near<'_>,
         near_walls: Near<'_>,
-        body: DVec2,
+        _: DVec2,
         fluid: &Fluid,
         walls: &Walls,
-    ) -> DVec2 {
-        body + self
-            .0
-            .acceleration(run, i, near_fluid, near_walls, fluid, walls)
+        sums: &mut Sums<'_, DVec2>,
+    ) {
+        self.0
+            .acceleration(run, i, near_fluid, near_walls, fluid, walls, sums)
     }
 }
 
@@ -316,6 +345,9 @@ impl<K: Kernel, V: MomentumTerm, VW: MomentumTerm, D: DensityTerm, M: WallKinema
     for DensityRates<'_, Fused<K, V, VW, D>, M>
 {
     type Out = f64;
+    fn init(&self, _: DVec2) -> f64 {
+        0.0
+    }
     #[inline(always)]
     fn particle(
         &self,
@@ -326,15 +358,16 @@ impl<K: Kernel, V: MomentumTerm, VW: MomentumTerm, D: DensityTerm, M: WallKinema
         body: DVec2,
         fluid: &Fluid,
         walls: &Walls,
-    ) -> f64 {
-        self.0
-            .density_change(run, i, near_fluid, near_walls, body, fluid, walls, self.1)
+        sums: &mut Sums<'_, f64>,
+    ) {
+        self.0.density_change(
+            run, i, near_fluid, near_walls, body, fluid, walls, self.1, sums,
+        )
     }
 }
 
 /// Runs `pass` for every fluid particle into `out`, compiled for `isa`. The choice is made once
-/// per pass, outside the per-particle closure: deciding per particle made the force pass 5%
-/// slower.
+/// per pass, outside the per-block closure: deciding per particle made the force pass 5% slower.
 fn run_pass<P: Pass>(
     isa: Isa,
     lists: &NeighbourLists,
@@ -343,36 +376,62 @@ fn run_pass<P: Pass>(
     inputs: &Inputs<'_>,
 ) {
     let Inputs { body, fluid, walls } = *inputs;
+    let init = pass.init(body);
     #[cfg(target_arch = "x86_64")]
     if isa.0 == IsaKind::Avx2 {
-        lists.par_map_with(out, |run: &mut Run, i, near_fluid, near_walls| {
+        lists.par_pairs_with(out, init, |run: &mut Run, block, own, next| {
             // SAFETY: an Isa of kind Avx2 is only made where the processor has AVX2 (Isa::best).
-            unsafe { particle_avx2(pass, run, i, near_fluid, near_walls, body, fluid, walls) }
+            unsafe { block_avx2(pass, run, block, own, next, body, fluid, walls) }
         });
         return;
     }
     let _ = isa;
-    lists.par_map_with(out, |run: &mut Run, i, near_fluid, near_walls| {
-        pass.particle(run, i, near_fluid, near_walls, body, fluid, walls)
+    lists.par_pairs_with(out, init, |run: &mut Run, block, own, next| {
+        block_of(pass, run, block, own, next, body, fluid, walls)
     });
 }
 
-/// [`Pass::particle`] compiled for AVX2: the same operations in the same order as the baseline
-/// build (no fused multiply-add), so the same bits, four lanes wide instead of two.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+/// [`Pass::particle`] for each particle of a block.
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn particle_avx2<P: Pass>(
+fn block_of<P: Pass>(
     pass: &P,
     run: &mut Run,
-    i: usize,
-    near_fluid: Near<'_>,
-    near_walls: Near<'_>,
+    block: BlockLists<'_>,
+    own: &mut [P::Out],
+    next: &mut [P::Out],
     body: DVec2,
     fluid: &Fluid,
     walls: &Walls,
-) -> P::Out {
-    pass.particle(run, i, near_fluid, near_walls, body, fluid, walls)
+) {
+    let mut sums = Sums {
+        own,
+        next,
+        first: block.first,
+    };
+    for (i, near_fluid, near_walls) in block.iter() {
+        pass.particle(
+            run, i, near_fluid, near_walls, body, fluid, walls, &mut sums,
+        );
+    }
+}
+
+/// [`block_of`] compiled for AVX2: the same operations in the same order as the baseline build
+/// (no fused multiply-add), so the same bits, four lanes wide instead of two.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+fn block_avx2<P: Pass>(
+    pass: &P,
+    run: &mut Run,
+    block: BlockLists<'_>,
+    own: &mut [P::Out],
+    next: &mut [P::Out],
+    body: DVec2,
+    fluid: &Fluid,
+    walls: &Walls,
+) {
+    block_of(pass, run, block, own, next, body, fluid, walls)
 }
 
 impl<K, V, VW, D> Fused<K, V, VW, D>
@@ -385,6 +444,7 @@ where
     /// Symmetric pressure force (paper eq. 7) plus the declared viscous terms; walls enter with
     /// their extrapolated pressure (Adami et al. 2012) and, if no-slip, their ghost velocity.
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)] // the loop's inputs, kept apart for the hot path
     fn acceleration(
         &self,
         buf: &mut Run,
@@ -393,7 +453,8 @@ where
         near_walls: Near<'_>,
         fluid: &Fluid,
         walls: &Walls,
-    ) -> DVec2 {
+        sums: &mut Sums<'_, DVec2>,
+    ) {
         let xi = fluid.pos[i];
         let vi = fluid.vel[i];
         let rho_i = fluid.rho[i];
@@ -404,7 +465,8 @@ where
         // Gather a run of neighbours, compute every pair's term in lockstep (no branch, so the
         // compiler vectorises it: pairs beyond the support get a zero kernel gradient and add
         // exact zeros), then sum in list order, so that the result does not depend on how the
-        // loop was vectorised.
+        // loop was vectorised. Each neighbour j feels the opposite term (the terms are
+        // antisymmetric; the particles have equal masses).
         let Run {
             g,
             indices,
@@ -427,8 +489,10 @@ where
                     - pressure::pair_force(m, p_term_i, g.p_term[k], pair.grad);
                 (*tx, *ty) = (t.x, t.y);
             }
-            for (tx, ty) in terms_x[..n].iter().zip(&terms_y[..n]) {
-                acc += DVec2::new(*tx, *ty);
+            for ((tx, ty), &j) in terms_x[..n].iter().zip(&terms_y[..n]).zip(&indices[..n]) {
+                let t = DVec2::new(*tx, *ty);
+                acc += t;
+                *sums.of(j) -= t;
             }
         }
         near_walls.for_each(|w| {
@@ -458,7 +522,7 @@ where
                 mass_j: m_w,
             });
         });
-        acc
+        *sums.of(i) += acc;
     }
 
     #[doc = concat!(
@@ -480,17 +544,20 @@ where
         fluid: &Fluid,
         walls: &Walls,
         kin: M,
-    ) -> f64 {
+        sums: &mut Sums<'_, f64>,
+    ) {
         let xi = fluid.pos[i];
         let vi = fluid.vel[i];
         let rho_i = fluid.rho[i];
         let m = fluid.mass;
         let mut drho = 0.0;
-        // As in `acceleration`: gather, compute in lockstep, sum in list order.
+        // As in `acceleration`: gather, compute in lockstep, sum in list order. The continuity
+        // term is symmetric (v_ji·∇_j W_ji = v_ij·∇_i W_ij).
         let Run {
             g,
             indices,
-            scalar_terms: term,
+            terms_x: term_i,
+            terms_y: term_j,
             ..
         } = buf;
         let mut start = 0;
@@ -499,12 +566,15 @@ where
             near_fluid.indices(start, &mut indices[..n]);
             start += n;
             g.gather(&indices[..n], xi, vi, fluid);
-            for (k, term) in term[..n].iter_mut().enumerate() {
+            for (k, (ti, tj)) in term_i[..n].iter_mut().zip(&mut term_j[..n]).enumerate() {
                 let pair = g.pair(k, &self.kernel, rho_i, m);
-                *term = m * pair.v_ij.dot(pair.grad) + self.diffusion.drho(&pair, body);
+                let continuity = m * pair.v_ij.dot(pair.grad);
+                let (di, dj) = self.diffusion.drho(&pair, body);
+                (*ti, *tj) = (continuity + di, continuity + dj);
             }
-            for t in &term[..n] {
-                drho += *t;
+            for ((ti, tj), &j) in term_i[..n].iter().zip(&term_j[..n]).zip(&indices[..n]) {
+                drho += *ti;
+                *sums.of(j) += *tj;
             }
         }
         let mut drho_wall = 0.0;
@@ -523,7 +593,7 @@ where
         if rho_i < self.eos.rho0 {
             drho_wall = drho_wall.max(0.0);
         }
-        drho + drho_wall
+        *sums.of(i) += drho + drho_wall;
     }
 }
 
@@ -535,7 +605,6 @@ struct Run {
     indices: [usize; CHUNK],
     terms_x: [f64; CHUNK],
     terms_y: [f64; CHUNK],
-    scalar_terms: [f64; CHUNK],
 }
 
 /// A run of fluid neighbours of particle i, laid out for lockstep arithmetic: r_ij, v_ij, ρ_j, p_j/ρ_j².

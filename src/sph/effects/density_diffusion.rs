@@ -66,10 +66,12 @@ pub struct DeltaSph {
 
 impl DensityTerm for DeltaSph {
     #[inline(always)]
-    fn drho(&self, p: &Pair, body: DVec2) -> f64 {
-        // ρ_j − ρ_i minus its hydrostatic value (ρ0/c0²) g·(r_j − r_i) = −(ρ0/c0²) g·r_ij.
+    fn drho(&self, p: &Pair, body: DVec2) -> (f64, f64) {
+        // ψ_ij = ρ_j − ρ_i − ρ0 g·r_ji/c0² is antisymmetric and so is r_ji·∇_i W_ij/|r_ij|² =
+        // −W'/r: i's term is s/ρ_j and j's −s/ρ_i, with one division for both.
         let dynamic = p.rho_j - p.rho_i + self.rho0_over_c02 * body.dot(p.r);
-        // (r_ji·∇_i W_ij) / |r_ij|² = −grad_factor: no division needed.
-        self.two_delta_h_c0 * dynamic * (-p.grad_factor) * (p.mass_j / p.rho_j)
+        let s = self.two_delta_h_c0 * dynamic * (-p.grad_factor) * p.mass_j;
+        let inv = 1.0 / (p.rho_i * p.rho_j);
+        (s * p.rho_i * inv, -(s * p.rho_j * inv))
     }
 }

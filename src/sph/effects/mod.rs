@@ -108,14 +108,17 @@ pub struct Pair {
     pub mass_j: f64,
 }
 
-/// A pairwise contribution to dv_i/dt.
+/// A pairwise contribution to dv_i/dt. Between two fluid particles (of equal mass) it must be
+/// antisymmetric, as momentum conservation asks: j feels the negative of what i feels, which the
+/// fluid loop uses to evaluate each pair once.
 pub trait MomentumTerm: Copy + Send + Sync + 'static {
     fn acc(&self, pair: &Pair) -> DVec2;
 }
 
-/// A pairwise contribution to dρ_i/dt; `body` is the body-force acceleration of this step.
+/// A pairwise contribution to the density rates of two fluid particles (of equal mass): (dρ_i/dt,
+/// dρ_j/dt), each pair evaluated once. `body` is the body-force acceleration of this step.
 pub trait DensityTerm: Copy + Send + Sync + 'static {
-    fn drho(&self, pair: &Pair, body: DVec2) -> f64;
+    fn drho(&self, pair: &Pair, body: DVec2) -> (f64, f64);
 }
 
 /// An effect with a term in the momentum equation, summed over neighbours.
@@ -156,8 +159,8 @@ impl MomentumTerm for () {
 
 impl DensityTerm for () {
     #[inline(always)]
-    fn drho(&self, _: &Pair, _: DVec2) -> f64 {
-        -0.0
+    fn drho(&self, _: &Pair, _: DVec2) -> (f64, f64) {
+        (-0.0, -0.0)
     }
 }
 
@@ -171,8 +174,9 @@ impl<A: MomentumTerm, B: MomentumTerm> MomentumTerm for (A, B) {
 
 impl<A: DensityTerm, B: DensityTerm> DensityTerm for (A, B) {
     #[inline(always)]
-    fn drho(&self, pair: &Pair, body: DVec2) -> f64 {
-        self.0.drho(pair, body) + self.1.drho(pair, body)
+    fn drho(&self, pair: &Pair, body: DVec2) -> (f64, f64) {
+        let (a, b) = (self.0.drho(pair, body), self.1.drho(pair, body));
+        (a.0 + b.0, a.1 + b.1)
     }
 }
 
