@@ -12,8 +12,9 @@ use crate::case::{Case, CaseError};
 use crate::health::HealthState;
 use crate::probes::ProbeSeries;
 use crate::sph::neighbours::NeighbourState;
-use crate::sph::{DensityExtreme, RunStats, SolverState};
+use crate::sph::{DensityExtreme, RunStats, SolverState, SolverView};
 use glam::DVec2;
+use std::io::Write;
 use std::path::Path;
 
 const MAGIC: &[u8; 8] = b"SPHLABCK";
@@ -59,67 +60,25 @@ impl Checkpoint {
         .with_dx(self.dx)
     }
 
+    /// The checkpoint as borrowed data, for writing.
+    pub fn view(&self) -> CheckpointView<'_> {
+        CheckpointView {
+            case_path: self.case_path.as_str().into(),
+            case_source: &self.case_source,
+            case_data: &self.case_data,
+            dx: self.dx,
+            solver: self.solver.view(),
+            health: self.health,
+            next_sample: self.next_sample,
+            series: &self.series,
+            mass_start: self.mass_start,
+            max_energy_growth: self.max_energy_growth,
+            wall_seconds: self.wall_seconds,
+        }
+    }
+
     pub fn to_bytes(&self) -> Vec<u8> {
-        let mut w = Writer(Vec::new());
-        w.0.extend_from_slice(MAGIC);
-        w.u32(VERSION);
-        w.str(&self.case_path);
-        w.str(&self.case_source);
-        w.u64(self.case_data.len() as u64);
-        for (name, text) in &self.case_data {
-            w.str(name);
-            w.str(text);
-        }
-        w.f64(self.dx);
-        let s = &self.solver;
-        w.vec2s(&s.pos);
-        w.vec2s(&s.vel);
-        w.f64s(&s.rho);
-        w.u32s(&s.id);
-        w.vec2s(&s.acc);
-        w.f64s(&s.drho);
-        for v in [s.t, s.dt, s.max_speed] {
-            w.f64(v);
-        }
-        w.u64(s.steps);
-        let st = &s.stats;
-        let wd = &st.worst_density;
-        for v in [st.dt_min, st.dt_max, st.max_density_error, wd.deviation] {
-            w.f64(v);
-        }
-        w.u32(wd.id);
-        for v in [wd.pos.x, wd.pos.y, wd.t] {
-            w.f64(v);
-        }
-        let nb = &s.neighbours;
-        for v in [nb.grid_lo.x, nb.grid_lo.y, nb.grid_hi.x, nb.grid_hi.y] {
-            w.f64(v);
-        }
-        w.u32s(&nb.fluid_cells);
-        // f32 values, written as f64 (exactly) to keep one vector format.
-        let displacement: Vec<DVec2> = nb.displacement.iter().map(|d| d.as_dvec2()).collect();
-        w.vec2s(&displacement);
-        w.u64(nb.rebuilds);
-        w.f64(nb.built_at);
-        let h = &self.health;
-        for v in [h.energy_start, h.work, h.dt_start] {
-            w.f64(v);
-        }
-        w.u64(self.next_sample);
-        w.u64(self.series.names.len() as u64);
-        for n in &self.series.names {
-            w.str(n);
-        }
-        w.f64s(&self.series.times);
-        for row in &self.series.values {
-            w.f64s(row);
-        }
-        for v in [self.mass_start, self.max_energy_growth, self.wall_seconds] {
-            w.f64(v);
-        }
-        let crc = crc32fast::hash(&w.0);
-        w.u32(crc);
-        w.0
+        self.view().to_bytes()
     }
 
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, String> {
@@ -237,40 +196,139 @@ impl Checkpoint {
     }
 }
 
-struct Writer(Vec<u8>);
+/// What a checkpoint holds, borrowed from where it lives: a running session (so that writing one
+/// copies nothing: the particles stream from the solver's own arrays to the file) or a
+/// [`Checkpoint`] read back. The one place that knows the order of the fields for writing.
+pub struct CheckpointView<'a> {
+    pub case_path: std::borrow::Cow<'a, str>,
+    pub case_source: &'a str,
+    pub case_data: &'a [(String, String)],
+    pub dx: f64,
+    pub solver: SolverView<'a>,
+    pub health: HealthState,
+    pub next_sample: u64,
+    pub series: &'a ProbeSeries,
+    pub mass_start: f64,
+    pub max_energy_growth: f64,
+    pub wall_seconds: f64,
+}
 
-impl Writer {
-    fn u32(&mut self, v: u32) {
-        self.0.extend_from_slice(&v.to_le_bytes());
+impl CheckpointView<'_> {
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut bytes = Vec::new();
+        self.write_to(&mut bytes)
+            .expect("writing to memory does not fail");
+        bytes
     }
-    fn u64(&mut self, v: u64) {
-        self.0.extend_from_slice(&v.to_le_bytes());
-    }
-    fn f64(&mut self, v: f64) {
-        self.0.extend_from_slice(&v.to_le_bytes());
-    }
-    fn str(&mut self, s: &str) {
-        self.u64(s.len() as u64);
-        self.0.extend_from_slice(s.as_bytes());
-    }
-    fn u32s(&mut self, v: &[u32]) {
-        self.u64(v.len() as u64);
-        for &x in v {
-            self.u32(x);
+
+    /// Writes the checkpoint to `out` as it goes (buffer `out` for a file), then its CRC-32.
+    pub fn write_to(&self, out: &mut impl Write) -> std::io::Result<()> {
+        let mut w = Writer {
+            out,
+            crc: crc32fast::Hasher::new(),
+        };
+        w.bytes(MAGIC)?;
+        w.u32(VERSION)?;
+        w.str(&self.case_path)?;
+        w.str(self.case_source)?;
+        w.u64(self.case_data.len() as u64)?;
+        for (name, text) in self.case_data {
+            w.str(name)?;
+            w.str(text)?;
         }
-    }
-    fn f64s(&mut self, v: &[f64]) {
-        self.u64(v.len() as u64);
-        for &x in v {
-            self.f64(x);
+        w.f64(self.dx)?;
+        let s = &self.solver;
+        w.vec2s(s.pos)?;
+        w.vec2s(s.vel)?;
+        w.f64s(s.rho)?;
+        w.u32s(s.id)?;
+        w.vec2s(s.acc)?;
+        w.f64s(s.drho)?;
+        for v in [s.t, s.dt, s.max_speed] {
+            w.f64(v)?;
         }
-    }
-    fn vec2s(&mut self, v: &[DVec2]) {
-        self.u64(v.len() as u64);
-        for p in v {
-            self.f64(p.x);
-            self.f64(p.y);
+        w.u64(s.steps)?;
+        let st = &s.stats;
+        let wd = &st.worst_density;
+        for v in [st.dt_min, st.dt_max, st.max_density_error, wd.deviation] {
+            w.f64(v)?;
         }
+        w.u32(wd.id)?;
+        for v in [wd.pos.x, wd.pos.y, wd.t] {
+            w.f64(v)?;
+        }
+        let nb = &s.neighbours;
+        for v in [nb.grid_lo.x, nb.grid_lo.y, nb.grid_hi.x, nb.grid_hi.y] {
+            w.f64(v)?;
+        }
+        w.u32s(nb.fluid_cells)?;
+        // f32 values, written as f64 (exactly) to keep one vector format.
+        w.u64(nb.displacement.len() as u64)?;
+        for d in nb.displacement {
+            w.f64(f64::from(d.x))?;
+            w.f64(f64::from(d.y))?;
+        }
+        w.u64(nb.rebuilds)?;
+        w.f64(nb.built_at)?;
+        let h = &self.health;
+        for v in [h.energy_start, h.work, h.dt_start] {
+            w.f64(v)?;
+        }
+        w.u64(self.next_sample)?;
+        w.u64(self.series.names.len() as u64)?;
+        for n in &self.series.names {
+            w.str(n)?;
+        }
+        w.f64s(&self.series.times)?;
+        for row in &self.series.values {
+            w.f64s(row)?;
+        }
+        for v in [self.mass_start, self.max_energy_growth, self.wall_seconds] {
+            w.f64(v)?;
+        }
+        let crc = w.crc.finalize();
+        w.out.write_all(&crc.to_le_bytes())
+    }
+}
+
+/// Writes little-endian fields through to `out`, keeping the CRC-32 of everything written.
+struct Writer<'a, W: Write> {
+    out: &'a mut W,
+    crc: crc32fast::Hasher,
+}
+
+impl<W: Write> Writer<'_, W> {
+    fn bytes(&mut self, b: &[u8]) -> std::io::Result<()> {
+        self.crc.update(b);
+        self.out.write_all(b)
+    }
+    fn u32(&mut self, v: u32) -> std::io::Result<()> {
+        self.bytes(&v.to_le_bytes())
+    }
+    fn u64(&mut self, v: u64) -> std::io::Result<()> {
+        self.bytes(&v.to_le_bytes())
+    }
+    fn f64(&mut self, v: f64) -> std::io::Result<()> {
+        self.bytes(&v.to_le_bytes())
+    }
+    fn str(&mut self, s: &str) -> std::io::Result<()> {
+        self.u64(s.len() as u64)?;
+        self.bytes(s.as_bytes())
+    }
+    fn u32s(&mut self, v: &[u32]) -> std::io::Result<()> {
+        self.u64(v.len() as u64)?;
+        v.iter().try_for_each(|&x| self.u32(x))
+    }
+    fn f64s(&mut self, v: &[f64]) -> std::io::Result<()> {
+        self.u64(v.len() as u64)?;
+        v.iter().try_for_each(|&x| self.f64(x))
+    }
+    fn vec2s(&mut self, v: &[DVec2]) -> std::io::Result<()> {
+        self.u64(v.len() as u64)?;
+        v.iter().try_for_each(|p| {
+            self.f64(p.x)?;
+            self.f64(p.y)
+        })
     }
 }
 

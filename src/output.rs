@@ -72,15 +72,27 @@ pub struct WorstDensity {
 
 /// Writes `bytes` to `path` through a temporary file in the same folder.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    write_atomic_with(path, |f| f.write_all(bytes)).map(|_| ())
+}
+
+/// Writes what `write` produces to `path` through a temporary file in the same folder, buffered,
+/// so that a large file streams to disk without being assembled in memory. Returns its size.
+pub fn write_atomic_with(
+    path: &Path,
+    write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+) -> std::io::Result<u64> {
     let mut tmp_name = path.file_name().unwrap_or_default().to_os_string();
     tmp_name.push(".tmp");
     let tmp = path.with_file_name(tmp_name);
-    {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
+    let size = {
+        let mut f = std::io::BufWriter::with_capacity(1 << 16, std::fs::File::create(&tmp)?);
+        write(&mut f)?;
+        let f = f.into_inner().map_err(|e| e.into_error())?;
         f.sync_all()?;
-    }
-    std::fs::rename(&tmp, path)
+        f.metadata()?.len()
+    };
+    std::fs::rename(&tmp, path)?;
+    Ok(size)
 }
 
 /// `t` then one column per probe; values in SI units, printed with round-trip precision.

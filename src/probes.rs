@@ -266,10 +266,11 @@ impl<'a, K: Kernel> Field<'a, K> {
         let ny = ((y1 - y0) / cell).ceil().max(1.0) as usize;
         let (wx, wy) = ((x1 - x0) / nx as f64, (y1 - y0) / ny as f64);
         // Each particle spreads its kernel-weighted volume onto the cell centres within its
-        // support (a scatter over particles: far cheaper than a gather at every cell).
-        let (mut fluid, mut walls) = (vec![0.0; nx * ny], vec![0.0; nx * ny]);
+        // support (a scatter over particles: far cheaper than a gather at every cell). In f32:
+        // the sums are only compared with 0.5, and the grids have a few cells per particle.
+        let (mut fluid, mut walls) = (vec![0.0f32; nx * ny], vec![0.0f32; nx * ny]);
         let reach = self.support2.sqrt();
-        let spread = |grid: &mut [f64], x: DVec2, volume: f64| {
+        let spread = |grid: &mut [f32], x: DVec2, volume: f64| {
             let range = |lo: f64, w: f64, n: usize, c: f64| {
                 let a = ((c - reach - lo) / w - 0.5).ceil().max(0.0) as usize;
                 let b = ((c + reach - lo) / w - 0.5).floor().min(n as f64 - 1.0);
@@ -284,7 +285,7 @@ impl<'a, K: Kernel> Field<'a, K> {
                     let c = DVec2::new(x0 + (i as f64 + 0.5) * wx, cy);
                     let r2 = (c - x).length_squared();
                     if r2 < self.support2 {
-                        grid[j * nx + i] += volume * self.kernel.w(r2.sqrt());
+                        grid[j * nx + i] += (volume * self.kernel.w(r2.sqrt())) as f32;
                     }
                 }
             }
@@ -301,6 +302,7 @@ impl<'a, K: Kernel> Field<'a, K> {
             .zip(&walls)
             .map(|(&f, &w)| w < 0.5 && f / (1.0 - w).max(0.2) < 0.5)
             .collect();
+        drop((fluid, walls));
         // Flood the open air from the top row.
         let mut open = vec![false; nx * ny];
         let mut stack: Vec<usize> = ((ny - 1) * nx..ny * nx).filter(|&k| air[k]).collect();

@@ -258,3 +258,21 @@ fn a_stop_on_a_sample_step_resumes_exactly() {
         "the probes differ after resuming"
     );
 }
+
+/// A checkpoint streams from the running session's own arrays (nothing copied per particle);
+/// what it writes is byte for byte the owned copy's file (but for the wall-clock seconds, read
+/// at each call), and reads back to the same bytes.
+#[test]
+fn the_streamed_checkpoint_is_the_owned_one() {
+    use sphlab::checkpoint::Checkpoint;
+    use sphlab::run::Session;
+    let case = common::load("dam_break").with_dx(0.0073).unwrap();
+    let mut session = Session::start(case);
+    session.run_to(0.02, &mut ());
+    let streamed = session.checkpoint_view().to_bytes();
+    let mut read = Checkpoint::from_bytes(&streamed).unwrap();
+    assert_eq!(read.to_bytes(), streamed);
+    let owned = session.checkpoint();
+    read.wall_seconds = owned.wall_seconds;
+    assert_eq!(read.to_bytes(), owned.to_bytes());
+}

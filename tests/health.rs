@@ -47,20 +47,21 @@ fn leaving_the_density_band_stops_the_run_and_keeps_results() {
     assert!(rows > 2 && rows < 61, "{rows} rows: the healthy part only");
     let json = std::fs::read_to_string(dir.join("out/run.json")).unwrap();
     assert!(json.contains("\"failure\": \"at t ="), "{json}");
-    // The last healthy state is on disk, at the last sample written.
+    // A healthy state is on disk (the last one kept, a few seconds of computing before the
+    // failure), at one of the samples written, with the series up to it; the side file it was
+    // kept in is gone.
     let bytes = std::fs::read(dir.join("out/checkpoint.bin")).unwrap();
     let state = sphlab::checkpoint::Checkpoint::from_bytes(&bytes).unwrap();
-    let last_t: f64 = csv
+    let times: Vec<f64> = csv
         .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .next()
-        .unwrap()
-        .parse()
-        .unwrap();
-    assert_eq!(state.solver.t, last_t);
-    assert_eq!(state.series.times.len(), rows - 1);
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    let kept = state.series.times.len();
+    assert!(kept >= 1 && kept <= times.len(), "{kept} samples kept");
+    assert_eq!(state.series.times, times[..kept]);
+    assert_eq!(state.solver.t, times[kept - 1]);
+    assert!(!dir.join("out/.last_healthy.bin").exists());
     std::fs::remove_dir_all(dir).ok();
 }
 

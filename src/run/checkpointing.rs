@@ -2,11 +2,22 @@
 //! continues it exactly. Always when a signal stops the run (Ctrl-C, SIGHUP, SIGTERM) and, as the
 //! last healthy state, when a health check fails; every so many simulated seconds and at the end
 //! only when asked (`--checkpoint-every`): the file holds every particle, 90 bytes each.
+//!
+//! Checkpoints stream from the solver's arrays to the file: writing one allocates nothing per
+//! particle. The healthy state kept against a failure lives on disk too (OUT/.last_healthy.bin),
+//! not as a copy in memory: it is written at healthy samples, at most as often as keeps its cost
+//! (with the file's sync) to a hundredth of the run, and at least two seconds of computing apart.
 
 use super::{Observer, Session, Stop};
-use crate::checkpoint::{self, Checkpoint};
-use crate::output::write_atomic;
+use crate::checkpoint::{self, CheckpointView};
+use crate::output::write_atomic_with;
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// The shortest time between two writes of the last healthy state.
+const HEALTHY_EVERY: Duration = Duration::from_secs(2);
+/// Computing time per time spent writing the last healthy state, at least.
+const HEALTHY_COST_RATIO: u32 = 100;
 
 pub struct CheckpointWriter {
     path: PathBuf,
@@ -15,24 +26,30 @@ pub struct CheckpointWriter {
     next_due: f64,
     /// Size of the last checkpoint written [bytes].
     written: Option<u64>,
-    /// The state at the last healthy probe sample, to save if the next check fails (a copy of
-    /// the particles per probe interval: small next to the steps in between). Its probe series
-    /// is the run's own at failure time, which stops growing at that same sample, so it is not
-    /// copied here.
-    last_healthy: Checkpoint,
+    /// Where the last healthy state is kept, to become the checkpoint if a check fails.
+    healthy: PathBuf,
+    /// When the last healthy state may next be written (None: at the next sample).
+    healthy_due: Option<Instant>,
+    /// An error writing the last healthy state, reported when the run stops.
+    healthy_error: Option<String>,
 }
 
 impl CheckpointWriter {
     /// Writes into `dir` every `every` simulated seconds and at the end (None: only on a signal
-    /// or a failure), starting from `session`'s present state.
+    /// or a failure), starting from `session`'s present state, which is also the first healthy
+    /// state kept.
     pub fn new(dir: &Path, every: Option<f64>, session: &Session) -> Self {
-        Self {
+        let mut writer = Self {
             path: dir.join(checkpoint::FILE),
             every,
             next_due: every.map_or(f64::INFINITY, |e| next_multiple(session.sim().t, e)),
             written: None,
-            last_healthy: session.checkpoint_without_series(),
-        }
+            healthy: dir.join(HEALTHY_FILE),
+            healthy_due: None,
+            healthy_error: None,
+        };
+        writer.keep_healthy(session);
+        writer
     }
 
     /// The file and its size, if a checkpoint was written.
@@ -40,14 +57,39 @@ impl CheckpointWriter {
         self.written.map(|bytes| (self.path.as_path(), bytes))
     }
 
-    fn write(&mut self, c: &Checkpoint) -> Result<(), String> {
-        let bytes = c.to_bytes();
-        write_atomic(&self.path, &bytes)
+    fn write(&mut self, c: &CheckpointView) -> Result<(), String> {
+        let size = write_atomic_with(&self.path, |f| c.write_to(f))
             .map_err(|e| format!("cannot write {}: {e}", self.path.display()))?;
-        self.written = Some(bytes.len() as u64);
+        self.written = Some(size);
         Ok(())
     }
+
+    /// Writes the session's (healthy) state to the side file, if it is due.
+    fn keep_healthy(&mut self, s: &Session) {
+        let now = Instant::now();
+        if self.healthy_due.is_some_and(|due| now < due) {
+            return;
+        }
+        match write_atomic_with(&self.healthy, |f| s.checkpoint_view().write_to(f)) {
+            Ok(_) => {
+                let cost = now.elapsed() * HEALTHY_COST_RATIO;
+                self.healthy_due = Some(Instant::now() + cost.max(HEALTHY_EVERY));
+                self.healthy_error = None;
+            }
+            Err(e) => {
+                self.healthy_error = Some(format!("cannot write {}: {e}", self.healthy.display()))
+            }
+        }
+    }
+
+    /// Removes the side file of the last healthy state.
+    fn forget_healthy(&self) {
+        std::fs::remove_file(&self.healthy).ok();
+    }
 }
+
+/// The side file of the last healthy state, in the output folder.
+pub const HEALTHY_FILE: &str = ".last_healthy.bin";
 
 /// The first multiple of `every` after `t`.
 fn next_multiple(t: f64, every: f64) -> f64 {
@@ -56,30 +98,35 @@ fn next_multiple(t: f64, every: f64) -> f64 {
 
 impl Observer for CheckpointWriter {
     fn sampled(&mut self, s: &Session, until: f64) -> Result<(), String> {
-        self.last_healthy = s.checkpoint_without_series();
+        self.keep_healthy(s);
         let Some(every) = self.every else {
             return Ok(());
         };
         let t = s.sim().t;
         let interval = s.case().spec.time.output_interval;
         if t >= self.next_due - 1e-9 * interval || t >= until {
-            self.write(&s.checkpoint())?;
+            self.write(&s.checkpoint_view())?;
             self.next_due = next_multiple(t, every);
         }
         Ok(())
     }
 
     fn stopped(&mut self, s: &Session, stop: &Stop) -> Result<(), String> {
-        match stop {
+        let done = match stop {
             // Ctrl-C comes between two whole steps, so a checkpoint taken now resumes exactly.
-            Stop::Interrupted => self.write(&s.checkpoint()),
+            Stop::Interrupted => self.write(&s.checkpoint_view()),
             Stop::Failed(_) => {
-                let mut c = self.last_healthy.clone();
-                c.series = s.series().clone();
-                c.wall_seconds = s.wall_seconds();
-                self.write(&c)
+                if let Some(e) = self.healthy_error.take() {
+                    return Err(e);
+                }
+                std::fs::rename(&self.healthy, &self.path)
+                    .map_err(|e| format!("cannot keep the last healthy state: {e}"))?;
+                self.written = std::fs::metadata(&self.path).ok().map(|m| m.len());
+                return Ok(());
             }
             Stop::Reached => Ok(()),
-        }
+        };
+        self.forget_healthy();
+        done
     }
 }

@@ -17,7 +17,7 @@ pub use observer::Observer;
 pub use probes_file::ProbesFile;
 
 use crate::case::Case;
-use crate::checkpoint::Checkpoint;
+use crate::checkpoint::{Checkpoint, CheckpointView};
 use crate::health::Health;
 use crate::output::{RunSummary, WorstDensity};
 use crate::probes::{ProbeSeries, ProbeSet};
@@ -306,18 +306,28 @@ impl Session {
         n > 0
     }
 
-    /// Everything a resumed run needs, with the probe series so far.
-    pub fn checkpoint(&self) -> Checkpoint {
-        Checkpoint {
-            series: self.series.clone(),
-            ..self.checkpoint_without_series()
+    /// Everything a resumed run needs, with the probe series so far, borrowed from the session:
+    /// writing it copies nothing.
+    pub fn checkpoint_view(&self) -> CheckpointView<'_> {
+        CheckpointView {
+            // Where the case came from, in full: the checkpoint may be resumed elsewhere.
+            case_path: self.case.origin().into(),
+            case_source: &self.case.source,
+            case_data: &self.case.data,
+            dx: self.case.dx(),
+            solver: self.sim.view(),
+            health: self.health.save(),
+            next_sample: self.next_sample,
+            series: &self.series,
+            mass_start: self.mass_start,
+            max_energy_growth: self.max_energy_growth,
+            wall_seconds: self.wall_seconds(),
         }
     }
 
-    /// [`Session::checkpoint`] without the probe series, for a copy kept in memory.
-    pub fn checkpoint_without_series(&self) -> Checkpoint {
+    /// [`Session::checkpoint_view`] as an owned copy.
+    pub fn checkpoint(&self) -> Checkpoint {
         Checkpoint {
-            // Where the case came from, in full: the checkpoint may be resumed elsewhere.
             case_path: self.case.origin(),
             case_source: self.case.source.clone(),
             case_data: self.case.data.clone(),
@@ -325,7 +335,7 @@ impl Session {
             solver: self.sim.save(),
             health: self.health.save(),
             next_sample: self.next_sample,
-            series: ProbeSeries::default(),
+            series: self.series.clone(),
             mass_start: self.mass_start,
             max_energy_growth: self.max_energy_growth,
             wall_seconds: self.wall_seconds(),

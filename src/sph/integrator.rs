@@ -16,7 +16,8 @@ use super::config::SolverConfig;
 use super::effects::BodyForce;
 use super::memory::vec_bytes;
 use super::neighbours::{
-    CellGrid, Extent, NeighbourState, Neighbourhood, permute, permute_ids, permute_pair,
+    CellGrid, Extent, NeighbourState, NeighbourView, Neighbourhood, permute, permute_ids,
+    permute_pair,
 };
 use super::particles::{Fluid, Rates, WallState, Walls};
 use super::scheme::{self, Isa, Scheme};
@@ -85,6 +86,42 @@ pub struct SolverState {
     pub max_speed: f64,
     pub stats: RunStats,
     pub neighbours: NeighbourState,
+}
+
+/// [`SolverState`] borrowed, from a running simulation or a saved state: what a checkpoint writes.
+#[derive(Clone, Copy, Debug)]
+pub struct SolverView<'a> {
+    pub pos: &'a [DVec2],
+    pub vel: &'a [DVec2],
+    pub rho: &'a [f64],
+    pub id: &'a [u32],
+    pub acc: &'a [DVec2],
+    pub drho: &'a [f64],
+    pub t: f64,
+    pub dt: f64,
+    pub steps: u64,
+    pub max_speed: f64,
+    pub stats: RunStats,
+    pub neighbours: NeighbourView<'a>,
+}
+
+impl SolverState {
+    pub fn view(&self) -> SolverView<'_> {
+        SolverView {
+            pos: &self.pos,
+            vel: &self.vel,
+            rho: &self.rho,
+            id: &self.id,
+            acc: &self.acc,
+            drho: &self.drho,
+            t: self.t,
+            dt: self.dt,
+            steps: self.steps,
+            max_speed: self.max_speed,
+            stats: self.stats,
+            neighbours: self.neighbours.view(),
+        }
+    }
 }
 
 /// Skin of the neighbour lists as a fraction of the kernel support. A wider skin means rebuilds
@@ -178,6 +215,25 @@ impl Simulation {
         sim.density_rate();
         sim.finish_step();
         sim
+    }
+
+    /// The changing part of the state, borrowed: what a checkpoint writes, without a copy.
+    pub fn view(&self) -> SolverView<'_> {
+        let f = &self.fluid;
+        SolverView {
+            pos: &f.pos,
+            vel: &f.vel,
+            rho: &f.rho,
+            id: &f.id,
+            acc: &self.rates.acc,
+            drho: &self.rates.drho,
+            t: self.t,
+            dt: self.dt,
+            steps: self.steps,
+            max_speed: self.max_speed,
+            stats: self.stats,
+            neighbours: self.nb.view(),
+        }
     }
 
     /// The changing part of the state, for a checkpoint.

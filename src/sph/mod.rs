@@ -14,7 +14,7 @@ pub mod timing;
 pub mod walls;
 
 pub use config::SolverConfig;
-pub use integrator::{DensityExtreme, MemoryUse, RunStats, Simulation, SolverState};
+pub use integrator::{DensityExtreme, MemoryUse, RunStats, Simulation, SolverState, SolverView};
 pub use kernel::KernelKind;
 pub use particles::{Fluid, Walls};
 pub use scheme::Isa;
