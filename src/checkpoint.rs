@@ -214,6 +214,23 @@ pub struct CheckpointView<'a> {
 }
 
 impl CheckpointView<'_> {
+    /// An owned copy.
+    pub fn to_checkpoint(&self) -> Checkpoint {
+        Checkpoint {
+            case_path: self.case_path.to_string(),
+            case_source: self.case_source.to_string(),
+            case_data: self.case_data.to_vec(),
+            dx: self.dx,
+            solver: self.solver.to_state(),
+            health: self.health,
+            next_sample: self.next_sample,
+            series: self.series.clone(),
+            mass_start: self.mass_start,
+            max_energy_growth: self.max_energy_growth,
+            wall_seconds: self.wall_seconds,
+        }
+    }
+
     pub fn to_bytes(&self) -> Vec<u8> {
         let mut bytes = Vec::new();
         self.write_to(&mut bytes)

@@ -11,27 +11,7 @@ fn impact_pressures_against_buchner() {
     let (h, g, rho) = (0.6, 9.81, 1000.0);
     assert!((case.dx() - h / 40.0).abs() < 1e-12);
     let out = common::run_case(&case, 7.5 / (g / h).sqrt());
-    // Not common::assert_conserved, which asks that no particle centre be past a wall's face at
-    // the end: in this impact, splash centres reach up to 0.13 dx past a face during the run
-    // (2.0 mm at t = 1.30 s, e28ee0e and now alike), and whether one happens to be there at the
-    // last instant is decided by rounding (none with e28ee0e or c406334, one 0.6 mm past the
-    // right wall with the column numbering tried in 23455b9). A leak is a centre deeper than half a spacing, as the health check judges
-    // it throughout the run; that, the mass and finite states are what this run must keep.
-    let domain = case.domain();
-    let t_end = out.sim.t;
-    let deepest = out
-        .sim
-        .fluid
-        .pos
-        .iter()
-        .map(|&p| domain.penetration(p, t_end))
-        .fold(0.0, f64::max);
-    assert!(
-        deepest <= 0.5 * case.dx(),
-        "a particle {deepest} m deep in a wall"
-    );
-    assert_eq!(out.summary.mass_start, out.summary.mass_end);
-    assert!(out.sim.fluid.pos.iter().all(|p| p.is_finite()));
+    common::assert_conserved(&out);
     let nondim = |name: &str| -> Vec<(f64, f64)> {
         let column = out.series.column(name).unwrap();
         column

@@ -327,19 +327,7 @@ impl Session {
 
     /// [`Session::checkpoint_view`] as an owned copy.
     pub fn checkpoint(&self) -> Checkpoint {
-        Checkpoint {
-            case_path: self.case.origin(),
-            case_source: self.case.source.clone(),
-            case_data: self.case.data.clone(),
-            dx: self.case.dx(),
-            solver: self.sim.save(),
-            health: self.health.save(),
-            next_sample: self.next_sample,
-            series: self.series.clone(),
-            mass_start: self.mass_start,
-            max_energy_growth: self.max_energy_growth,
-            wall_seconds: self.wall_seconds(),
-        }
+        self.checkpoint_view().to_checkpoint()
     }
 
     /// What run.json records of the run so far, which stopped for `stop`.

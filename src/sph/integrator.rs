@@ -105,6 +105,26 @@ pub struct SolverView<'a> {
     pub neighbours: NeighbourView<'a>,
 }
 
+impl SolverView<'_> {
+    /// An owned copy.
+    pub fn to_state(&self) -> SolverState {
+        SolverState {
+            pos: self.pos.to_vec(),
+            vel: self.vel.to_vec(),
+            rho: self.rho.to_vec(),
+            id: self.id.to_vec(),
+            acc: self.acc.to_vec(),
+            drho: self.drho.to_vec(),
+            t: self.t,
+            dt: self.dt,
+            steps: self.steps,
+            max_speed: self.max_speed,
+            stats: self.stats,
+            neighbours: self.neighbours.to_state(),
+        }
+    }
+}
+
 impl SolverState {
     pub fn view(&self) -> SolverView<'_> {
         SolverView {
@@ -238,21 +258,7 @@ impl Simulation {
 
     /// The changing part of the state, for a checkpoint.
     pub fn save(&self) -> SolverState {
-        let f = &self.fluid;
-        SolverState {
-            pos: f.pos.clone(),
-            vel: f.vel.clone(),
-            rho: f.rho.clone(),
-            id: f.id.clone(),
-            acc: self.rates.acc.clone(),
-            drho: self.rates.drho.clone(),
-            t: self.t,
-            dt: self.dt,
-            steps: self.steps,
-            max_speed: self.max_speed,
-            stats: self.stats,
-            neighbours: self.nb.save(),
-        }
+        self.view().to_state()
     }
 
     /// Takes up a state saved from a simulation of the same case (same particle count); the

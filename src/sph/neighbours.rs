@@ -673,6 +673,20 @@ pub struct NeighbourView<'a> {
     pub built_at: f64,
 }
 
+impl NeighbourView<'_> {
+    /// An owned copy.
+    pub fn to_state(&self) -> NeighbourState {
+        NeighbourState {
+            grid_lo: self.grid_lo,
+            grid_hi: self.grid_hi,
+            fluid_cells: self.fluid_cells.to_vec(),
+            displacement: self.displacement.to_vec(),
+            rebuilds: self.rebuilds,
+            built_at: self.built_at,
+        }
+    }
+}
+
 impl NeighbourState {
     pub fn view(&self) -> NeighbourView<'_> {
         NeighbourView {
@@ -858,6 +872,7 @@ impl Neighbourhood {
         let r2 = radius * radius;
         let mut fluid_lists = std::mem::take(&mut self.fluid_lists);
         let mut wall_lists = std::mem::take(&mut self.wall_lists);
+        // The sort's key buffer, free until the next sort, holds the blocks' boundaries.
         let mut firsts = std::mem::take(&mut self.keys);
         let this = &*self;
         let (nx, ny) = (this.grid.nx, this.grid.ny);
@@ -865,7 +880,7 @@ impl Neighbourhood {
         // A contiguous range of the fluid: test its distances to x in lockstep (contiguous
         // loads, vectorised), then keep the near ones without a branch (about a third are not
         // near, unpredictably): write each, advance if near.
-        let near_in = |x: DVec2, range: std::ops::Range<usize>, skip: usize, out: &mut Vec<u32>| {
+        let near_in = |x: DVec2, range: std::ops::Range<usize>, out: &mut Vec<u32>| {
             let mut start = range.start;
             while start < range.end {
                 let n = (range.end - start).min(CHUNK);
@@ -879,7 +894,7 @@ impl Neighbourhood {
                 for (k, &near) in near[..n].iter().enumerate() {
                     let j = start + k;
                     out[kept] = j as u32;
-                    kept += usize::from(near && j != skip);
+                    kept += usize::from(near);
                 }
                 out.truncate(kept);
                 start += n;
@@ -904,11 +919,11 @@ impl Neighbourhood {
                 let cx = row_cells.partition_point(|&s| s as usize <= i) - 1;
                 let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(nx - 1));
                 let start = out.len();
-                near_in(fluid[i], i + 1..row_cells[x1 + 1] as usize, usize::MAX, out);
+                near_in(fluid[i], i + 1..row_cells[x1 + 1] as usize, out);
                 if row + 1 < ny {
                     let next = &cells[(row + 1) * nx..];
                     let range = next[x0] as usize..next[x1 + 1] as usize;
-                    near_in(fluid[i], range, usize::MAX, out);
+                    near_in(fluid[i], range, out);
                 }
                 if !S::SEES_ALL {
                     retain_from(out, start, |j| sight.fluid_pair(i, j as usize));
@@ -940,9 +955,7 @@ impl Neighbourhood {
                 let start = out.len();
                 let x = walls[w];
                 this.grid
-                    .for_each_range_within_cells(cells, x, reach, |range| {
-                        near_in(x, range, usize::MAX, out)
-                    });
+                    .for_each_range_within_cells(cells, x, reach, |range| near_in(x, range, out));
                 if !S::SEES_ALL {
                     retain_from(out, start, |f| sight.wall_pair(w, f as usize));
                 }
@@ -987,15 +1000,7 @@ impl Neighbourhood {
     }
 
     pub fn save(&self) -> NeighbourState {
-        let (grid_lo, grid_hi) = self.grid.bounds();
-        NeighbourState {
-            grid_lo,
-            grid_hi,
-            fluid_cells: self.fluid_cells.clone(),
-            displacement: self.displacement.clone(),
-            rebuilds: self.rebuilds,
-            built_at: self.built_at,
-        }
+        self.view().to_state()
     }
 
     /// Takes up a saved grid, cell ranges and displacements for fluid arrays in the order they
