@@ -22,7 +22,7 @@ use crate::render::ColorRange;
 use crate::snapshot::Snapshot;
 use crate::sph::effects::{self, EffectInfo};
 use crate::sph::scheme::CONTINUITY;
-use crate::theory::experiments::G;
+use crate::theory::experiments::{G, Scaling};
 use ratatui::Frame;
 use ratatui::buffer::Buffer;
 use ratatui::layout::{Constraint, Flex, Layout, Rect};
@@ -395,11 +395,11 @@ fn error_box(f: &mut Frame, area: Rect, e: &str) {
     );
 }
 
-/// How the graph shows time and lengths: nondimensional when the case's data are.
+/// How the graph shows time and values: in the form of the case's data (the dam-break papers'
+/// T = t·√(2g/L) and z/L, or the impact papers' T = t·√(g/H) and p/(ρgH)), else in SI.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GraphUnits {
-    /// Some(L): T = t·sqrt(2g/L), lengths z/L, pressures p/(ρ g L).
-    pub length_scale: Option<f64>,
+    pub scaling: Scaling,
     pub g: f64,
     pub rho0: f64,
 }
@@ -407,7 +407,12 @@ pub struct GraphUnits {
 impl GraphUnits {
     pub fn of(case: &Case) -> Self {
         Self {
-            length_scale: case.length_scale(),
+            scaling: case
+                .references
+                .iter()
+                .map(|r| r.scaling)
+                .find(|s| *s != Scaling::Si)
+                .unwrap_or(Scaling::Si),
             g: if case.gravity() > 0.0 {
                 case.gravity()
             } else {
@@ -417,39 +422,60 @@ impl GraphUnits {
         }
     }
     pub fn time(&self, t: f64) -> f64 {
-        match self.length_scale {
-            Some(l) => t * (2.0 * self.g / l).sqrt(),
-            None => t,
+        match self.scaling {
+            Scaling::DamBreak { a } => t * (2.0 * self.g / a).sqrt(),
+            Scaling::Impact { height, .. } => t * (self.g / height).sqrt(),
+            Scaling::Si => t,
         }
     }
-    /// In the dam-break papers' form: fronts as z/L, heights as h/(2L) (as heights.png),
-    /// pressures as p/(ρgL).
+    /// In the papers' form: dam-break fronts as z/L, heights as h/(2L) (as heights.png) and
+    /// pressures as p/(ρgL); impact pressures as p/(ρgH), lengths over H.
     pub fn value(&self, kind: ProbeKind, v: f64) -> f64 {
-        match (self.length_scale, kind) {
-            (Some(l), ProbeKind::Pressure) => v / (self.rho0 * self.g * l),
-            (Some(l), ProbeKind::Surface) => v / (2.0 * l),
-            (Some(l), ProbeKind::Front) => v / l,
-            (Some(l), ProbeKind::Bubble) => v / (l * l),
-            (None, _) => v,
+        match (self.scaling, kind) {
+            (Scaling::DamBreak { a }, ProbeKind::Pressure) => v / (self.rho0 * self.g * a),
+            (Scaling::DamBreak { a }, ProbeKind::Surface) => v / (2.0 * a),
+            (Scaling::DamBreak { a }, ProbeKind::Front) => v / a,
+            (Scaling::DamBreak { a }, ProbeKind::Bubble) => v / (a * a),
+            (Scaling::Impact { height, rho }, ProbeKind::Pressure) => v / (rho * self.g * height),
+            (Scaling::Impact { height, .. }, ProbeKind::Bubble) => v / (height * height),
+            (Scaling::Impact { height, .. }, _) => v / height,
+            (Scaling::Si, _) => v,
         }
     }
     fn time_title(&self) -> &'static str {
-        if self.length_scale.is_some() {
-            "T=t√(2g/L)"
-        } else {
-            "t [s]"
+        match self.scaling {
+            Scaling::DamBreak { .. } => "T=t√(2g/L)",
+            Scaling::Impact { .. } => "T=t√(g/H)",
+            Scaling::Si => "t [s]",
         }
     }
     fn value_title(&self, kind: ProbeKind) -> &'static str {
-        match (self.length_scale.is_some(), kind) {
-            (true, ProbeKind::Pressure) => "p/ρgL",
-            (true, ProbeKind::Surface) => "h/(2L)",
-            (true, ProbeKind::Front) => "z/L",
-            (false, ProbeKind::Pressure) => "p [Pa]",
-            (false, ProbeKind::Surface) => "height [m]",
-            (false, ProbeKind::Front) => "front [m]",
-            (true, ProbeKind::Bubble) => "A/L²",
-            (false, ProbeKind::Bubble) => "bubble [m²]",
+        match (self.scaling, kind) {
+            (Scaling::DamBreak { .. }, ProbeKind::Pressure) => "p/ρgL",
+            (Scaling::DamBreak { .. }, ProbeKind::Surface) => "h/(2L)",
+            (Scaling::DamBreak { .. }, ProbeKind::Front) => "z/L",
+            (Scaling::DamBreak { .. }, ProbeKind::Bubble) => "A/L²",
+            (Scaling::Impact { .. }, ProbeKind::Pressure) => "p/ρgH",
+            (Scaling::Impact { .. }, ProbeKind::Surface) => "h/H",
+            (Scaling::Impact { .. }, ProbeKind::Front) => "x/H",
+            (Scaling::Impact { .. }, ProbeKind::Bubble) => "A/H²",
+            (Scaling::Si, ProbeKind::Pressure) => "p [Pa]",
+            (Scaling::Si, ProbeKind::Surface) => "height [m]",
+            (Scaling::Si, ProbeKind::Front) => "front [m]",
+            (Scaling::Si, ProbeKind::Bubble) => "bubble [m²]",
+        }
+    }
+    /// The info pane's sentence on the graph's units, if they are not SI.
+    fn description(&self) -> Option<String> {
+        match self.scaling {
+            Scaling::DamBreak { a } => Some(format!(
+                "The graph is nondimensional like the data: T = t·√(2g/L), z/L, with L = {a} m."
+            )),
+            Scaling::Impact { height, .. } => Some(format!(
+                "The graph is nondimensional like the data: T = t·√(g/H), p/(ρgH), with H = \
+                 {height} m."
+            )),
+            Scaling::Si => None,
         }
     }
 }
@@ -946,12 +972,9 @@ pub fn info_text(app: &App) -> Text<'static> {
             lines.push(Line::from(format!("  {} ({})", r.label, r.probe)));
         }
     }
-    let units = GraphUnits::of(c);
-    if let Some(len) = units.length_scale {
+    if let Some(units) = GraphUnits::of(c).description() {
         lines.push(Line::from(""));
-        lines.push(Line::from(format!(
-            "The graph is nondimensional like the data: T = t·√(2g/L), z/L, with L = {len} m."
-        )));
+        lines.push(Line::from(units));
     }
     if c.tank_motion().is_some() {
         lines.push(Line::from(""));
@@ -1101,6 +1124,17 @@ mod tests {
         let (s, _) = screen(&app, 100, 30);
         assert!(s.contains("p_right_wall · g: next"), "{s}");
         assert!(s.contains("p/ρgL"), "{s}");
+        // The impact case's data are in the impact papers' form, and so is its graph: P1 and P2
+        // in ρgH against T = t·√(g/H), as pressures.png and Buchner's figures.
+        let mut impact = running("dam_break_impact", ColourMode::TrueColour);
+        impact.graph_group = 1;
+        let (s, _) = screen(&impact, 100, 30);
+        assert!(s.contains("P1, P2 · g: next"), "{s}");
+        assert!(s.contains("p/ρgH") && s.contains("T=t√(g/H)"), "{s}");
+        let units = GraphUnits::of(&impact.loaded.as_ref().unwrap().case);
+        let rho_g_h = 1000.0 * units.g * 0.6;
+        assert!((units.value(ProbeKind::Pressure, 0.55 * rho_g_h) - 0.55).abs() < 1e-12);
+        assert!((units.time(1.0) - (units.g / 0.6).sqrt()).abs() < 1e-12);
         // Asked for real time, the solver reaching a third of it: the readout says so.
         app.speed = SPEEDS.iter().position(|s| *s == Some(1.0)).unwrap();
         app.sim_per_wall = 0.31;
