@@ -204,7 +204,9 @@ enum Command {
                       finest run and the observed order of convergence; and the fitted cost \
                       exponent, wall time ∝ N^p), cost_accuracy.png (error against wall-clock \
                       time, log–log) and convergence.png (every run's probe curve over the \
-                      data).\n\n\
+                      data); with a bubble probe also its enclosed area at [study] bubble_at \
+                      and its largest per run, and bubble.png (both against the particle \
+                      count).\n\n\
                       The resolutions and end time default to the case's [study] table. Runs \
                       already done (same case file, dx, end time, --vary value and sphlab \
                       build) are reused from --cache. Ctrl-C stops after writing the table \

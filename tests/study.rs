@@ -127,6 +127,60 @@ fn self_convergence_and_order_on_a_synthetic_sequence() {
 }
 
 #[test]
+fn entrapped_air_against_resolution_on_synthetic_bubbles() {
+    // The shipped dam break reports its bubble at t = 0.8 s (the seed paper's Fig. 9). Runs
+    // whose bubble is a triangle in time peaking at 0.9 s, k·0.01 L² high at run k (k = 1, 2).
+    let case = common::load("dam_break");
+    let dx = [0.0073, 0.00365];
+    let plan = Plan::resolutions(&case, Some(&dx), Some(1.0)).unwrap();
+    let make = |k: usize| ProbeSeries {
+        names: vec!["front".into(), "bubble".into()],
+        times: (0..=100).map(|i| i as f64 * 0.01).collect(),
+        values: (0..=100)
+            .map(|i| {
+                let t = i as f64 * 0.01;
+                let peak = k as f64 * 0.01 * L * L;
+                vec![L, (peak * (1.0 - (t - 0.9).abs() / 0.2)).max(0.0)]
+            })
+            .collect(),
+    };
+    let outcome = synthetic_outcome(&plan, vec![make(1), make(2)]);
+    let a = report::analyse(&plan, &outcome);
+    assert_eq!(a.bubbles.len(), 1);
+    for (k, row) in a.bubble_rows.iter().enumerate() {
+        let peak = (k + 1) as f64 * 0.01;
+        // At 0.8 s the triangle is half its height.
+        assert!((row[0].at.unwrap() - peak / 2.0).abs() < 1e-9, "{row:?}");
+        let (t, v) = row[0].largest.unwrap();
+        assert!((t - 0.9).abs() < 1e-9 && (v - peak).abs() < 1e-9, "{row:?}");
+    }
+    let csv = a.csv();
+    assert!(
+        csv.lines().next().unwrap().contains("bubble_at_0.8_s"),
+        "{csv}"
+    );
+    let md = a.markdown("sphlab study dam_break");
+    assert!(
+        md.contains(
+            "Entrapped air (its largest) [A/L²]: 0.010 at dx = 0.0073, 0.020 at dx = \
+             0.00365; it grows at every refinement (+100% from dx = 0.0073 to dx = 0.00365)."
+        ),
+        "{md}"
+    );
+    assert!(md.contains("![entrapped air against resolution](bubble.png)"));
+    // A study that stops before 0.8 s has no area there, and says so with a dash.
+    let short = Plan::resolutions(&case, Some(&dx), Some(0.5)).unwrap();
+    let cut = |s: ProbeSeries| ProbeSeries {
+        times: s.times[..=50].to_vec(),
+        values: s.values[..=50].to_vec(),
+        ..s
+    };
+    let outcome = synthetic_outcome(&short, vec![cut(make(1)), cut(make(2))]);
+    let a = report::analyse(&short, &outcome);
+    assert!(a.bubble_rows.iter().all(|r| r[0].at.is_none()));
+}
+
+#[test]
 fn cache_reuses_a_run_and_recomputes_when_the_case_file_changes() {
     let dir = scratch("cache");
     let path = shipped(&dir);

@@ -718,6 +718,9 @@ fn validate_study(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
     if let Some(end) = study.theory_end {
         positive("study.theory_end", end)?;
     }
+    if let Some(t) = study.bubble_at {
+        positive("study.bubble_at", t)?;
+    }
     if let Some(level) = study.load_rise
         && !level.is_finite()
     {

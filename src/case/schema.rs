@@ -63,6 +63,9 @@ pub struct StudySpec {
     /// Loads: the window [T0, T1] (in the data's time units) whose peak each pressure probe
     /// with data reports, against the data's.
     pub load_peak: Option<[f64; 2]>,
+    /// Entrapped air: the time [s] at which each bubble probe's area is reported against
+    /// resolution (the seed paper's Fig. 9 is at t = 0.8 s); the largest area is always reported.
+    pub bubble_at: Option<f64>,
 }
 
 /// Limits of the run-time health checks; a run that leaves them stops with a message.

@@ -1,6 +1,7 @@
 //! The study's two figures, drawn with the renderer's charts: error against wall-clock time
 //! (log–log, one point per run and error measure, each run labelled), and the probe curves of
-//! all runs over the experimental points or linear theory.
+//! all runs over the experimental points or linear theory; with bubble probes, the entrapped air
+//! against the particle count.
 
 use super::report::{Analysis, Errors};
 use crate::render::chart::{self, Chart, Mark, PALETTE, PointLabel, Series};
@@ -215,4 +216,66 @@ pub fn convergence(a: &Analysis) -> Pixmap {
 /// The cost chart as an image.
 pub fn cost_accuracy_png(a: &Analysis) -> Pixmap {
     chart::draw(&cost_accuracy(a), COST_WIDTH, COST_HEIGHT)
+}
+
+/// The entrapped air of each run against its particle count (log x): at the study's
+/// `bubble_at` and the largest, one pair of series per bubble probe. None without bubble probes.
+pub fn bubbles(a: &Analysis) -> Option<Chart> {
+    if a.bubbles.is_empty() {
+        return None;
+    }
+    let recs = &a.outcome.records;
+    let n = |k: usize| recs[k].summary.fluid_particles as f64;
+    let mut series = Vec::new();
+    let mut labels = Vec::new();
+    for (b, bubble) in a.bubbles.iter().enumerate() {
+        let mut add = |label: String, value: &dyn Fn(usize) -> Option<f64>| {
+            let points: Vec<(f64, f64)> = (0..recs.len())
+                .filter_map(|k| Some((n(k), value(k)?)))
+                .collect();
+            series.push(Series {
+                label,
+                points,
+                mark: Mark::MARKERS[series.len() % Mark::MARKERS.len()],
+                color: PALETTE[series.len() % PALETTE.len()],
+            });
+        };
+        if let Some(t) = bubble.at {
+            add(format!("{} at t = {t} s", bubble.probe), &|k| {
+                a.bubble_rows[k][b].at
+            });
+        }
+        add(format!("largest {}", bubble.probe), &|k| {
+            a.bubble_rows[k][b].largest.map(|l| l.1)
+        });
+        if b == 0 {
+            for (k, rec) in recs.iter().enumerate() {
+                if let Some((t, v)) = a.bubble_rows[k][b].largest {
+                    labels.push(PointLabel {
+                        x: n(k),
+                        y: v,
+                        text: format!("{}, at t = {t:.2} s", a.plan.runs[rec.run].short),
+                    });
+                }
+            }
+        }
+    }
+    Some(Chart {
+        title: format!(
+            "Air enclosed by water against resolution, {} (L = {} m)",
+            a.plan.case.name(),
+            a.bubbles[0].length
+        ),
+        x_label: "fluid particles N".into(),
+        y_label: "enclosed air A/L²".into(),
+        series,
+        x_log: true,
+        y_log: false,
+        labels,
+    })
+}
+
+/// The bubble chart as an image.
+pub fn bubbles_png(a: &Analysis) -> Option<Pixmap> {
+    Some(chart::draw(&bubbles(a)?, COST_WIDTH, COST_HEIGHT))
 }

@@ -8,6 +8,7 @@
 //! options into the list of runs, [`execute`] runs them (or takes them from the [`cache`]),
 //! [`report`] computes the errors with [`metrics`] and writes the table, and [`figures`] draws.
 
+pub mod bubbles;
 pub mod cache;
 pub mod compare;
 pub mod figures;
@@ -697,7 +698,8 @@ pub fn execute(plan: &Plan, opts: &Options) -> Outcome {
     outcome
 }
 
-/// Writes study.csv, study.md, cost_accuracy.png and convergence.png into `dir` (each
+/// Writes study.csv, study.md, cost_accuracy.png, convergence.png and, with bubble probes,
+/// bubble.png into `dir` (each
 /// atomically, so that an interrupted write never leaves half a file); returns their paths.
 /// `command` is the command line, recorded in study.md.
 pub fn write_outputs(
@@ -722,6 +724,9 @@ pub fn write_outputs(
         &png(figures::cost_accuracy_png(analysis))?,
     )?;
     put("convergence.png", &png(figures::convergence(analysis))?)?;
+    if let Some(bubbles) = figures::bubbles_png(analysis) {
+        put("bubble.png", &png(bubbles)?)?;
+    }
     Ok(written)
 }
 

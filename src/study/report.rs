@@ -2,6 +2,7 @@
 //! experiments, or linear theory for a rectangular tank), in which units, the errors of every
 //! run, the cost fit, and study.csv / study.md.
 
+use super::bubbles::{self, BubbleRow, BubbleTarget};
 use super::metrics::{
     band_distance, band_max_distance, first_crossing, fit_power_law, mean_offset, observed_order,
     peak_in, rms_difference, rms_to_points,
@@ -290,6 +291,9 @@ pub struct Analysis<'a> {
     /// The record the others are compared with (self-convergence).
     pub reference: Option<usize>,
     pub cost: Option<CostFit>,
+    /// The case's bubble probes, and bubble_rows[record][probe] their figures.
+    pub bubbles: Vec<BubbleTarget>,
+    pub bubble_rows: Vec<Vec<BubbleRow>>,
 }
 
 pub fn analyse<'a>(plan: &'a Plan, outcome: &'a Outcome) -> Analysis<'a> {
@@ -375,6 +379,11 @@ pub fn analyse<'a>(plan: &'a Plan, outcome: &'a Outcome) -> Analysis<'a> {
             }
         }
     };
+    let bubbles = bubbles::targets(&plan.case);
+    let bubble_rows = records
+        .iter()
+        .map(|rec| bubbles.iter().map(|b| b.measure(&rec.series)).collect())
+        .collect();
     Analysis {
         plan,
         outcome,
@@ -382,6 +391,8 @@ pub fn analyse<'a>(plan: &'a Plan, outcome: &'a Outcome) -> Analysis<'a> {
         errors,
         reference,
         cost,
+        bubbles,
+        bubble_rows,
     }
 }
 
@@ -602,6 +613,32 @@ impl Analysis<'_> {
                     err(&|e| e.order, 2),
                 );
             }
+        }
+        for (b, bubble) in self.bubbles.iter().enumerate() {
+            let cells = |f: &dyn Fn(&BubbleRow) -> Option<f64>| -> Vec<Cell> {
+                self.bubble_rows
+                    .iter()
+                    .map(|r| Cell::Num(f(&r[b]), 3))
+                    .collect()
+            };
+            let p = &bubble.probe;
+            if let Some(t) = bubble.at {
+                col(
+                    &format!("{p}_at_{t}_s"),
+                    &format!("{p} at t = {t} s [A/L²]"),
+                    cells(&|r| r.at),
+                );
+            }
+            col(
+                &format!("{p}_largest"),
+                &format!("largest {p} [A/L²]"),
+                cells(&|r| r.largest.map(|l| l.1)),
+            );
+            col(
+                &format!("{p}_largest_time"),
+                &format!("largest {p} at t [s]"),
+                cells(&|r| r.largest.map(|l| l.0)),
+            );
         }
         col(
             "reused",
@@ -840,7 +877,56 @@ impl Analysis<'_> {
                 }
             }
         }
+        for (b, bubble) in self.bubbles.iter().enumerate() {
+            let rows = |f: &dyn Fn(&BubbleRow) -> Option<f64>| -> Vec<(usize, f64)> {
+                (0..recs.len())
+                    .filter_map(|k| f(&self.bubble_rows[k][b]).map(|v| (k, v)))
+                    .collect()
+            };
+            if let Some(t) = bubble.at {
+                out.extend(self.bubble_finding(&rows(&|r| r.at), &format!("t = {t} s")));
+            }
+            out.extend(self.bubble_finding(&rows(&|r| r.largest.map(|l| l.1)), "its largest"));
+        }
         out
+    }
+
+    /// The bubble's area at each run and whether refining converges it: the seed paper says it
+    /// grows with the number of particles.
+    fn bubble_finding(&self, values: &[(usize, f64)], when: &str) -> Option<String> {
+        if values.len() < 2 {
+            return None;
+        }
+        let recs = &self.outcome.records;
+        let name = |k: usize| self.plan.runs[recs[k].run].label.clone();
+        let list: Vec<String> = values
+            .iter()
+            .map(|&(k, v)| format!("{} at {}", significant(v, 2), name(k)))
+            .collect();
+        let grows = values.windows(2).all(|w| w[1].1 > w[0].1);
+        let falls = values.windows(2).all(|w| w[1].1 < w[0].1);
+        let (a, b) = (values[values.len() - 2].1, values[values.len() - 1].1);
+        let (from, to) = (
+            name(values[values.len() - 2].0),
+            name(values[values.len() - 1].0),
+        );
+        let last = if a > 0.0 {
+            format!("{:+.0}% from {from} to {to}", 100.0 * (b - a) / a)
+        } else if b > 0.0 {
+            format!("none at {from}")
+        } else {
+            format!("none at {from} and {to}")
+        };
+        let verdict = match (self.plan.varied, grows, falls) {
+            (Some(_), ..) => "",
+            (None, true, _) => "; it grows at every refinement",
+            (None, _, true) => "; it shrinks at every refinement",
+            (None, ..) => "; it does not change steadily with dx",
+        };
+        Some(format!(
+            "Entrapped air ({when}) [A/L²]: {}{verdict} ({last}).",
+            list.join(", ")
+        ))
     }
 
     /// study.md: the table, the cost fit, the figures, how the numbers are defined and what
@@ -900,6 +986,9 @@ impl Analysis<'_> {
         }
         writeln!(md, "![error against cost](cost_accuracy.png)\n").unwrap();
         writeln!(md, "![probe curves of all runs](convergence.png)\n").unwrap();
+        if !self.bubbles.is_empty() {
+            writeln!(md, "![entrapped air against resolution](bubble.png)\n").unwrap();
+        }
         writeln!(md, "## How the numbers are measured\n").unwrap();
         writeln!(
             md,
@@ -1005,6 +1094,21 @@ impl Analysis<'_> {
                 target.units.time_label().split(' ').next().unwrap_or("t"),
                 significant(a, 3),
                 significant(b, 3)
+            )
+            .unwrap();
+        }
+        for bubble in &self.bubbles {
+            writeln!(
+                md,
+                "- `{}`: the area of air enclosed by water (a cavity not connected to the open \
+                 air, on the fluid-fraction field), over L² with L = {} m; {}its largest over \
+                 the run, and when.",
+                bubble.probe,
+                bubble.length,
+                bubble.at.map_or(String::new(), |t| format!(
+                    "at t = {t} s (interpolated between samples; — where the run ends \
+                     before), and "
+                ))
             )
             .unwrap();
         }
