@@ -320,11 +320,25 @@ fn bubbles(case: &Case, series: &ProbeSeries) -> Option<Figure> {
     )
 }
 
-/// The speed [m/s] of a front travelling back from the right wall: the least-squares slope of
-/// x(t) over the stretch of consecutive samples in which the front moves left furthest (it
-/// never steps back by more than W/50, and stays off the left wall, x > 0), from when it sets
-/// off. None when no stretch covers an eighth of the tank.
-pub fn backward_wave_speed(case: &Case, front: &[(f64, f64)]) -> Option<f64> {
+/// How a front travelling back from the right wall moved (speeds in m/s, negative: leftward).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BackwardWave {
+    /// The least-squares slope of x(t) over the whole run.
+    pub speed: f64,
+    /// Its mean speed between jumps: the bore's own travel.
+    pub between_jumps: f64,
+    /// Steps faster than any shallow-water wave of the flow (2·sqrt(g·H0), the dam-break
+    /// front's speed from the deepest initial water H0): where the plunging jet lands ahead of
+    /// the bore, the wet line moves at once.
+    pub jumps: usize,
+    /// How far [m] the front moved in those jumps.
+    pub jump_travel: f64,
+}
+
+/// The front travelling back: the stretch of consecutive samples in which it moves left
+/// furthest (it never steps back by more than W/50, and stays off the left wall, x > 0), from
+/// when it sets off. None when no stretch covers an eighth of the tank.
+pub fn measure_backward_wave(case: &Case, front: &[(f64, f64)]) -> Option<BackwardWave> {
     let w = case.spec.tank.width;
     let moving = |x: f64| x.is_finite() && x > 0.0;
     let (mut best, mut start) = (None::<(usize, usize)>, None::<usize>);
@@ -349,9 +363,34 @@ pub fn backward_wave_speed(case: &Case, front: &[(f64, f64)]) -> Option<f64> {
         .find(|&k| front[k].1 >= front[a].1 - 0.02 * w)
         .unwrap_or(a);
     let run = &front[set_off..=b];
-    (run.len() >= 3)
-        .then(|| fit_line(run).map(|(speed, _)| speed))
-        .flatten()
+    if run.len() < 3 {
+        return None;
+    }
+    let (speed, _) = fit_line(run)?;
+    let depth = case
+        .spec
+        .fluid_blocks
+        .iter()
+        .map(|b| b.y[1])
+        .fold(0.0, f64::max);
+    let fastest = 2.0 * (case.gravity().max(G) * depth).sqrt();
+    let (mut jumps, mut jump_travel, mut dx, mut dt) = (0, 0.0, 0.0, 0.0);
+    for s in run.windows(2) {
+        let (step_t, step_x) = (s[1].0 - s[0].0, s[1].1 - s[0].1);
+        if -step_x > fastest * step_t {
+            jumps += 1;
+            jump_travel -= step_x;
+        } else {
+            dx += step_x;
+            dt += step_t;
+        }
+    }
+    Some(BackwardWave {
+        speed,
+        between_jumps: if dt > 0.0 { dx / dt } else { f64::NAN },
+        jumps,
+        jump_travel,
+    })
 }
 
 /// The seed paper's Fig. 8: the breaking wave travelling back from the right wall, x/L against
@@ -361,12 +400,16 @@ fn backward_wave(case: &Case, series: &ProbeSeries) -> Option<Figure> {
     let t_scale = (2.0 * G / l).sqrt();
     let mut all = Vec::new();
     for (k, p, column) in probes_of(case, series, Panel::BackWave) {
-        let speed = backward_wave_speed(case, &column).map_or(String::new(), |u| {
-            format!(
-                ", speed {:.2} m/s = {:.2} sqrt(2gL)",
-                u,
-                u / (2.0 * G * l).sqrt()
-            )
+        // The fit over everything, and the bore's own speed where the landing jet made the
+        // wet line jump (the chart shows how far).
+        let speed = measure_backward_wave(case, &column).map_or(String::new(), |b| match b.jumps {
+            0 => format!(", {:.2} m/s", b.speed),
+            n => format!(
+                ", {:.2} m/s, {:.2} between {n} jump{}",
+                b.speed,
+                b.between_jumps,
+                if n == 1 { "" } else { "s" }
+            ),
         });
         all.push(Series {
             label: sim_label(
@@ -673,11 +716,34 @@ mod tests {
             (t, 0.9 * w - (t - 0.09) + wobble)
         }));
         front.extend([(0.41, 0.0), (0.42, 0.95 * w), (0.43, 0.95 * w)]);
-        let u = backward_wave_speed(&case, &front).unwrap();
-        assert!((u + 1.0).abs() < 0.01, "{u}");
+        let b = measure_backward_wave(&case, &front).unwrap();
+        assert!((b.speed + 1.0).abs() < 0.01, "{b:?}");
+        // No step is faster than 2·sqrt(g·2L) = 3.4 m/s: no jump, the same speed.
+        assert_eq!(b.jumps, 0);
+        assert!((b.between_jumps + 1.0).abs() < 1e-9, "{b:?}");
         // A front that never travels an eighth of the tank has no speed.
         let still: Vec<(f64, f64)> = (0..10).map(|k| (0.01 * k as f64, 0.9 * w)).collect();
-        assert_eq!(backward_wave_speed(&case, &still), None);
+        assert_eq!(measure_backward_wave(&case, &still), None);
+    }
+
+    #[test]
+    fn a_landing_jet_is_a_jump_apart_from_the_bore() {
+        let case = Case::load(std::path::Path::new("cases/dam_break.toml")).unwrap();
+        let w = case.spec.tank.width;
+        // A bore at 0.5 m/s for 0.4 s, with the wet line thrown 0.1 m left in one 0.01 s
+        // sample halfway (10 m/s, faster than any wave of a 0.292 m column).
+        let mut front = vec![(0.0, 0.9 * w)];
+        let mut x = 0.9 * w;
+        for k in 1..=40 {
+            x -= if k == 20 { 0.1 } else { 0.005 };
+            front.push((0.01 * k as f64, x));
+        }
+        let b = measure_backward_wave(&case, &front).unwrap();
+        assert_eq!(b.jumps, 1);
+        assert!((b.jump_travel - 0.1).abs() < 1e-9, "{b:?}");
+        assert!((b.between_jumps + 0.5).abs() < 1e-9, "{b:?}");
+        // The line through everything is steeper than the bore.
+        assert!(b.speed < -0.6, "{b:?}");
     }
 
     #[test]
