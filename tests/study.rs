@@ -250,7 +250,9 @@ fn ctrl_c_keeps_the_finished_runs_and_writes_their_table() {
     assert_eq!(outcome.records.len(), 1);
     let a = report::analyse(&plan, &outcome);
     let written = study::write_outputs(&dir.join("out"), &a, "sphlab study test").unwrap();
-    assert_eq!(written.len(), 4);
+    // study.csv, study.md, cost_accuracy.png, convergence.png, and bubble.png for the dam
+    // break's bubble probe.
+    assert_eq!(written.len(), 5);
     let md = std::fs::read_to_string(dir.join("out/study.md")).unwrap();
     assert!(
         md.contains("Interrupted") && md.contains("1 of 2 runs"),
