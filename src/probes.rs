@@ -171,13 +171,7 @@ fn transducer_face(centre: DVec2, n: [f64; 2], diameter: f64, dx: f64) -> Vec<DV
 /// below that height.
 fn default_bubble_region(case: &Case) -> [f64; 4] {
     let t = &case.spec.tank;
-    let top = case
-        .spec
-        .fluid_blocks
-        .iter()
-        .map(|b| b.y[1])
-        .fold(0.0, f64::max);
-    [0.0, t.width, 0.0, top.min(t.height)]
+    [0.0, t.width, 0.0, case.water_depth().min(t.height)]
 }
 
 /// Walking from `from` towards `to`, the first s where f(s) falls below 0.5 (f ≥ 0.5 from

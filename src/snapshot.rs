@@ -63,13 +63,7 @@ pub fn view_height(case: &Case) -> f64 {
     if tank.roof {
         return tank.height;
     }
-    let water = case
-        .spec
-        .fluid_blocks
-        .iter()
-        .map(|b| b.y[1])
-        .fold(0.0, f64::max);
-    tank.height.min(2.0 * water)
+    tank.height.min(2.0 * case.water_depth())
 }
 
 /// First bytes of [`Snapshot::to_bytes`], with the format's version.

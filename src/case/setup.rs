@@ -70,6 +70,15 @@ impl Case {
         self.spec.effects.gravity.as_ref().map_or(0.0, |g| g.g)
     }
 
+    /// The deepest initial water [m]: the highest top of the fluid blocks.
+    pub fn water_depth(&self) -> f64 {
+        self.spec
+            .fluid_blocks
+            .iter()
+            .map(|b| b.y[1])
+            .fold(0.0, f64::max)
+    }
+
     /// The equation of state of the declared pressure effect.
     pub fn eos(&self) -> Tait {
         self.spec

@@ -367,13 +367,11 @@ pub fn measure_backward_wave(case: &Case, front: &[(f64, f64)]) -> Option<Backwa
         return None;
     }
     let (speed, _) = fit_line(run)?;
-    let depth = case
-        .spec
-        .fluid_blocks
-        .iter()
-        .map(|b| b.y[1])
-        .fold(0.0, f64::max);
-    let fastest = 2.0 * (case.gravity().max(G) * depth).sqrt();
+    // Without gravity there are no shallow-water waves to tell a jump from.
+    let fastest = match 2.0 * (case.gravity() * case.water_depth()).sqrt() {
+        u if u > 0.0 => u,
+        _ => f64::INFINITY,
+    };
     let (mut jumps, mut jump_travel, mut dx, mut dt) = (0, 0.0, 0.0, 0.0);
     for s in run.windows(2) {
         let (step_t, step_x) = (s[1].0 - s[0].0, s[1].1 - s[0].1);

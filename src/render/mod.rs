@@ -115,12 +115,7 @@ impl ColorRange {
     /// (max_speed / c0)² that weak compressibility allows.
     pub fn expected(field: Field, case: &Case) -> Self {
         let rho0 = case.spec.fluid.density;
-        let depth = case
-            .spec
-            .fluid_blocks
-            .iter()
-            .map(|b| b.y[1])
-            .fold(0.0, f64::max);
+        let depth = case.water_depth();
         let range = match field {
             Field::Speed => Self {
                 lo: 0.0,
