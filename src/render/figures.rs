@@ -325,8 +325,8 @@ fn bubbles(case: &Case, series: &ProbeSeries) -> Option<Figure> {
 pub struct BackwardWave {
     /// The least-squares slope of x(t) over the whole run.
     pub speed: f64,
-    /// Its mean speed between jumps: the bore's own travel.
-    pub between_jumps: f64,
+    /// Its mean speed between jumps: the bore's own travel (None: it only jumped).
+    pub between_jumps: Option<f64>,
     /// Steps faster than any shallow-water wave of the flow (2·sqrt(g·H0), the dam-break
     /// front's speed from the deepest initial water H0): where the plunging jet lands ahead of
     /// the bore, the wet line moves at once.
@@ -385,7 +385,7 @@ pub fn measure_backward_wave(case: &Case, front: &[(f64, f64)]) -> Option<Backwa
     }
     Some(BackwardWave {
         speed,
-        between_jumps: if dt > 0.0 { dx / dt } else { f64::NAN },
+        between_jumps: (dt > 0.0).then(|| dx / dt),
         jumps,
         jump_travel,
     })
@@ -400,14 +400,15 @@ fn backward_wave(case: &Case, series: &ProbeSeries) -> Option<Figure> {
     for (k, p, column) in probes_of(case, series, Panel::BackWave) {
         // The fit over everything, and the bore's own speed where the landing jet made the
         // wet line jump (the chart shows how far).
-        let speed = measure_backward_wave(case, &column).map_or(String::new(), |b| match b.jumps {
-            0 => format!(", {:.2} m/s", b.speed),
-            n => format!(
-                ", {:.2} m/s, {:.2} between {n} jump{}",
-                b.speed,
-                b.between_jumps,
-                if n == 1 { "" } else { "s" }
-            ),
+        let speed = measure_backward_wave(case, &column).map_or(String::new(), |b| {
+            match (b.jumps, b.between_jumps) {
+                (n, Some(u)) if n > 0 => format!(
+                    ", {:.2} m/s, {u:.2} between {n} jump{}",
+                    b.speed,
+                    if n == 1 { "" } else { "s" }
+                ),
+                _ => format!(", {:.2} m/s", b.speed),
+            }
         });
         all.push(Series {
             label: sim_label(
@@ -718,7 +719,7 @@ mod tests {
         assert!((b.speed + 1.0).abs() < 0.01, "{b:?}");
         // No step is faster than 2·sqrt(g·2L) = 3.4 m/s: no jump, the same speed.
         assert_eq!(b.jumps, 0);
-        assert!((b.between_jumps + 1.0).abs() < 1e-9, "{b:?}");
+        assert!((b.between_jumps.unwrap() + 1.0).abs() < 1e-9, "{b:?}");
         // A front that never travels an eighth of the tank has no speed.
         let still: Vec<(f64, f64)> = (0..10).map(|k| (0.01 * k as f64, 0.9 * w)).collect();
         assert_eq!(measure_backward_wave(&case, &still), None);
@@ -739,7 +740,7 @@ mod tests {
         let b = measure_backward_wave(&case, &front).unwrap();
         assert_eq!(b.jumps, 1);
         assert!((b.jump_travel - 0.1).abs() < 1e-9, "{b:?}");
-        assert!((b.between_jumps + 0.5).abs() < 1e-9, "{b:?}");
+        assert!((b.between_jumps.unwrap() + 0.5).abs() < 1e-9, "{b:?}");
         // The line through everything is steeper than the bore.
         assert!(b.speed < -0.6, "{b:?}");
     }

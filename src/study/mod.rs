@@ -699,9 +699,8 @@ pub fn execute(plan: &Plan, opts: &Options) -> Outcome {
 }
 
 /// Writes study.csv, study.md, cost_accuracy.png, convergence.png and, with bubble probes,
-/// bubble.png into `dir` (each
-/// atomically, so that an interrupted write never leaves half a file); returns their paths.
-/// `command` is the command line, recorded in study.md.
+/// bubble.png into `dir` (each atomically, so that an interrupted write never leaves half a
+/// file); returns their paths. `command` is the command line, recorded in study.md.
 pub fn write_outputs(
     dir: &std::path::Path,
     analysis: &report::Analysis,
