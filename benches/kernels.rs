@@ -9,7 +9,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::DVec2;
 use sphlab::case::Case;
-use sphlab::sph::scheme::{Isa, assemble};
+use sphlab::sph::scheme::{DensitySums, Isa, assemble};
 use std::hint::black_box;
 use std::path::Path;
 
@@ -35,6 +35,7 @@ fn kernels(c: &mut Criterion) {
     let mut walls = sim.walls.clone();
     let mut acc = vec![DVec2::ZERO; fluid.len()];
     let mut drho = vec![0.0; fluid.len()];
+    let mut work = vec![DensitySums::default(); fluid.len()];
     let n = fluid.len();
 
     let mut g = c.benchmark_group(format!("dam_break_{n}"));
@@ -52,7 +53,7 @@ fn kernels(c: &mut Criterion) {
         })
     });
     g.bench_function("density_rate", |b| {
-        b.iter(|| scheme.density_rate(body, &nb, &fluid, &walls, &mut drho))
+        b.iter(|| scheme.density_rate(body, &nb, &fluid, &walls, &mut work, &mut drho))
     });
     let mut rebuilt = dam_break_20k();
     g.bench_function("neighbour rebuild (sort, permutation, lists)", |b| {

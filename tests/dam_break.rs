@@ -93,9 +93,9 @@ fn dam_break_front_and_left_wall_height_match_consensus_and_data() {
 }
 
 /// The column's height at the left wall against Martin & Moyce (1952, Table 6), η = h/2L at
-/// τ = t·sqrt(g/L). The largest error is 0.030 today: the two wall-term clamps of sph/scheme.rs
-/// bias it (0.020 without them, issue 14, which still has to replace them with remedies that
-/// keep every case stable). This guards that error against regressions: 0.030 plus the probe's
+/// τ = t·sqrt(g/L). The largest error is 0.021 at L/40 and 0.020 at L/80 (0.030 while the walls'
+/// continuity term was clipped for all water below ρ0, which kept the column too dense at the
+/// wall; issue 14). This guards that error against regressions: 0.021 plus the probe's
 /// resolution, half a spacing (the surface is where the interpolated fluid fraction crosses
 /// 0.5), dx/(2·2L) = 0.006 at L/40.
 fn left_wall_height_matches_martin_moyce(out: &RunOutput, dx: f64) {
@@ -113,7 +113,7 @@ fn left_wall_height_matches_martin_moyce(out: &RunOutput, dx: f64) {
         .into_iter()
         .map(|(t, h)| (t * (G / L).sqrt(), h / (2.0 * L)))
         .collect();
-    let tolerance = 0.030 + 0.5 * dx / (2.0 * L);
+    let tolerance = 0.021 + 0.5 * dx / (2.0 * L);
     let mut report = String::from("tau    eta    Martin & Moyce\n");
     let mut compared = 0;
     for &(tau, eta) in &table.points {

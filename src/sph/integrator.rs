@@ -20,7 +20,7 @@ use super::neighbours::{
     permute_pair,
 };
 use super::particles::{Fluid, Rates, WallState, Walls};
-use super::scheme::{self, Isa, Scheme};
+use super::scheme::{self, DensitySums, Isa, Scheme};
 use super::timing::{Phase, PhaseTimes, StepClock};
 use glam::DVec2;
 use rayon::prelude::*;
@@ -169,6 +169,8 @@ pub struct Simulation {
     nb: Neighbourhood,
     /// Permutation buffer of the re-sort.
     scratch: Vec<DVec2>,
+    /// The density pass's per-particle sums, before they become [`Rates::drho`].
+    density_sums: Vec<DensitySums>,
     /// Where the particles of moving bodies stood when the lists were last built.
     walls_at_build: Vec<DVec2>,
 }
@@ -228,6 +230,7 @@ impl Simulation {
             },
             nb: Neighbourhood::new(support, LIST_SKIN * support),
             scratch: sv,
+            density_sums: vec![DensitySums::default(); n],
             walls_at_build: Vec::new(),
         };
         sim.rebuild_neighbours();
@@ -358,7 +361,7 @@ impl Simulation {
                 + vec_bytes(&self.walls_at_build),
             rates: vec_bytes(&self.rates.acc) + vec_bytes(&self.rates.drho),
             neighbours: self.nb.heap_bytes(),
-            scratch: vec_bytes(&self.scratch),
+            scratch: vec_bytes(&self.scratch) + vec_bytes(&self.density_sums),
         }
     }
 
@@ -580,6 +583,7 @@ impl Simulation {
             &self.nb,
             &self.fluid,
             &self.walls,
+            &mut self.density_sums,
             &mut self.rates.drho,
         );
     }

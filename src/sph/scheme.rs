@@ -39,13 +39,14 @@ pub trait Scheme: Send + Sync {
         walls: &Walls,
         acc: &mut [DVec2],
     );
-    /// Writes dρ/dt of every fluid particle.
+    /// Writes dρ/dt of every fluid particle; `work` (one per particle) holds the pass's sums.
     fn density_rate(
         &self,
         body: DVec2,
         nb: &Neighbourhood,
         fluid: &Fluid,
         walls: &Walls,
+        work: &mut [DensitySums],
         drho: &mut [f64],
     );
     /// The force the fluid exerts by pressure on each wall particle: the reaction to the wall
@@ -220,14 +221,18 @@ where
         nb: &Neighbourhood,
         fluid: &Fluid,
         walls: &Walls,
+        work: &mut [DensitySums],
         drho: &mut [f64],
     ) {
         let inputs = Inputs { body, fluid, walls };
         let lists = &nb.fluid_lists;
         match Moving::of(&walls.bodies) {
-            None => run_pass(self.isa, lists, drho, &DensityRates(self, AtRest), &inputs),
-            Some(kin) => run_pass(self.isa, lists, drho, &DensityRates(self, kin), &inputs),
+            None => run_pass(self.isa, lists, work, &DensityRates(self, AtRest), &inputs),
+            Some(kin) => run_pass(self.isa, lists, work, &DensityRates(self, kin), &inputs),
         }
+        drho.par_iter_mut()
+            .zip(work.par_iter())
+            .for_each(|(d, s)| *d = s.rate());
     }
 
     fn wall_forces(&self, nb: &Neighbourhood, fluid: &Fluid, walls: &Walls, out: &mut [DVec2]) {
@@ -344,9 +349,9 @@ impl<K: Kernel, V: MomentumTerm, VW: MomentumTerm, D: DensityTerm> Pass
 impl<K: Kernel, V: MomentumTerm, VW: MomentumTerm, D: DensityTerm, M: WallKinematics> Pass
     for DensityRates<'_, Fused<K, V, VW, D>, M>
 {
-    type Out = f64;
-    fn init(&self, _: DVec2) -> f64 {
-        0.0
+    type Out = DensitySums;
+    fn init(&self, _: DVec2) -> DensitySums {
+        DensitySums::default()
     }
     #[inline(always)]
     fn particle(
@@ -358,7 +363,7 @@ impl<K: Kernel, V: MomentumTerm, VW: MomentumTerm, D: DensityTerm, M: WallKinema
         body: DVec2,
         fluid: &Fluid,
         walls: &Walls,
-        sums: &mut Sums<'_, f64>,
+        sums: &mut Sums<'_, DensitySums>,
     ) {
         self.0.density_change(
             run, i, near_fluid, near_walls, body, fluid, walls, self.1, sums,
@@ -544,21 +549,26 @@ where
         fluid: &Fluid,
         walls: &Walls,
         kin: M,
-        sums: &mut Sums<'_, f64>,
+        sums: &mut Sums<'_, DensitySums>,
     ) {
         let xi = fluid.pos[i];
         let vi = fluid.vel[i];
         let rho_i = fluid.rho[i];
         let m = fluid.mass;
+        let rho0 = self.eos.rho0;
+        // The divergence of position, ∇·r_i = −Σ_j V_j r_ij·∇_i W_ij (≈ 2 in 2D where the support
+        // is full), with V_j = m_j/ρ0: the free-surface indicator of Lee et al. 2008 (JCP 227).
+        let volume = m / rho0;
         let mut drho = 0.0;
+        let mut div_r = 0.0;
         // As in `acceleration`: gather, compute in lockstep, sum in list order. The continuity
-        // term is symmetric (v_ji·∇_j W_ji = v_ij·∇_i W_ij).
+        // term is symmetric (v_ji·∇_j W_ji = v_ij·∇_i W_ij), and so is r_ij·∇_i W_ij.
         let Run {
             g,
             indices,
             terms_x: term_i,
             terms_y: term_j,
-            ..
+            terms_r: term_r,
         } = buf;
         let mut start = 0;
         while start < near_fluid.len() {
@@ -566,34 +576,82 @@ where
             near_fluid.indices(start, &mut indices[..n]);
             start += n;
             g.gather(&indices[..n], xi, vi, fluid);
-            for (k, (ti, tj)) in term_i[..n].iter_mut().zip(&mut term_j[..n]).enumerate() {
+            for (k, ((ti, tj), tr)) in term_i[..n]
+                .iter_mut()
+                .zip(&mut term_j[..n])
+                .zip(&mut term_r[..n])
+                .enumerate()
+            {
                 let pair = g.pair(k, &self.kernel, rho_i, m);
                 let continuity = m * pair.v_ij.dot(pair.grad);
                 let (di, dj) = self.diffusion.drho(&pair, body);
                 (*ti, *tj) = (continuity + di, continuity + dj);
+                *tr = -volume * pair.r2 * pair.grad_factor;
             }
-            for ((ti, tj), &j) in term_i[..n].iter().zip(&term_j[..n]).zip(&indices[..n]) {
+            for (((ti, tj), tr), &j) in term_i[..n]
+                .iter()
+                .zip(&term_j[..n])
+                .zip(&term_r[..n])
+                .zip(&indices[..n])
+            {
                 drho += *ti;
-                *sums.of(j) += *tj;
+                div_r += *tr;
+                let s = sums.of(j);
+                s.rate += *tj;
+                s.div_r += *tr;
             }
         }
         let mut drho_wall = 0.0;
+        let mut div_r_wall = 0.0;
         near_walls.for_each(|w| {
             let r = xi - walls.pos[w];
             let r2 = r.length_squared();
             if r2 < self.support2 {
                 let v_iw = kin.relative(w, vi);
-                drho_wall += walls.mass[w] * v_iw.dot(r * self.kernel.wall_grad_factor(r2.sqrt()));
+                let grad_factor = self.kernel.wall_grad_factor(r2.sqrt());
+                drho_wall += walls.mass[w] * v_iw.dot(r * grad_factor);
+                div_r_wall -= walls.mass[w] / rho0 * r2 * grad_factor;
             }
         });
-        // Water leaving a wall lets air in; it does not stretch. So moving away from a wall may
-        // relax a compression but not expand the fluid below ρ0, the density-side twin of the
-        // wall that pushes but never pulls (else water leaving a wall comes away in tension:
-        // -52% in cases/drop_on_pool.toml at dx = 2 mm, which the stability suite runs).
-        if rho_i < self.eos.rho0 {
-            drho_wall = drho_wall.max(0.0);
+        let s = sums.of(i);
+        s.rate += drho + drho_wall;
+        s.div_r += div_r + div_r_wall;
+        // Water leaving a wall where air can reach it lets the air in; it does not stretch. So
+        // there moving away from the wall may relax a compression but not expand the fluid below
+        // ρ0 (else it comes away in tension: -52% in cases/drop_on_pool.toml at dx = 2 mm). Where
+        // the support is full the water is attached and the term stays whole: clipping it there
+        // biased the dam break's wall heights (issue 14). [`DensitySums::rate`] decides which.
+        if rho_i < rho0 {
+            s.wall_tension = (-drho_wall).max(0.0);
         }
-        *sums.of(i) += drho + drho_wall;
+    }
+}
+
+/// What the density pass sums for one particle, finished by [`DensitySums::rate`] once every pair
+/// has added its part.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DensitySums {
+    /// dρ/dt from the continuity equation and the density diffusion, walls included.
+    rate: f64,
+    /// The expansion the walls cause in fluid already below ρ0 (≥ 0), removed at a free surface.
+    wall_tension: f64,
+    /// ∇·r, the free-surface indicator.
+    div_r: f64,
+}
+
+/// ∇·r below which a particle's support is cut by a free surface: 1.5 in 2D (Lee et al. 2008),
+/// against 2 in the bulk and about 1 on a flat surface.
+pub const FREE_SURFACE_DIV_R: f64 = 1.5;
+
+impl DensitySums {
+    /// dρ/dt, the walls' pull removed where the particle is at a free surface.
+    #[inline(always)]
+    pub fn rate(&self) -> f64 {
+        if self.div_r < FREE_SURFACE_DIV_R {
+            self.rate + self.wall_tension
+        } else {
+            self.rate
+        }
     }
 }
 
@@ -605,6 +663,7 @@ struct Run {
     indices: [usize; CHUNK],
     terms_x: [f64; CHUNK],
     terms_y: [f64; CHUNK],
+    terms_r: [f64; CHUNK],
 }
 
 /// A run of fluid neighbours of particle i, laid out for lockstep arithmetic: r_ij, v_ij, ρ_j, p_j/ρ_j².
