@@ -22,8 +22,9 @@ const MAGIC: &[u8; 8] = b"SPHLABCK";
 /// 3: and the count of list rebuilds;
 /// 4: each particle's displacement since the last rebuild, instead of one bound for all;
 /// 5: the texts of the files the case names, and a CRC-32 at the end;
-/// 6: the time of the last list rebuild (where moving walls stood then).
-const VERSION: u32 = 6;
+/// 6: the time of the last list rebuild (where moving walls stood then);
+/// 7: cells numbered by columns in a grid wider than tall (the fluid's cell ranges change meaning).
+const VERSION: u32 = 7;
 /// File name of a run's checkpoint inside its output folder.
 pub const FILE: &str = "checkpoint.bin";
 

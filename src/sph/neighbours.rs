@@ -10,9 +10,10 @@
 //! visit ~1.2× the true neighbours instead of the ~3× that a 3×3 block of support-wide cells
 //! holds.
 //!
-//! The fluid's lists are kept per row of cells: a row's pairs reach only into itself and the next
-//! row, so the loops run the even rows in parallel, then the odd ones, and no two threads ever
-//! add to the same particle ([`NeighbourLists::par_pairs_with`]).
+//! The fluid's lists are kept per line of cells (rows, or columns where the fluid is wider than
+//! tall, so that there are many): a line's pairs reach only into itself and the next line, so the
+//! loops run the even lines in parallel, then the odd ones, and no two threads ever add to the
+//! same particle ([`NeighbourLists::par_pairs_with`]).
 //!
 //! The lists go stale when two particles may have closed in by more than the skin, or a particle
 //! moved towards a wall by more than the skin. Each particle's displacement since the build is
@@ -33,7 +34,9 @@ use rayon::prelude::*;
 /// overflowing the cell index or the memory.
 pub const MAX_CELLS: usize = 1 << 24;
 
-/// Uniform grid over a box; cells are at least `cell` wide.
+/// Uniform grid over a box; cells are at least `cell` wide. Cells are numbered line by line, the
+/// lines across the box's longer side (columns of a wide box, rows of a tall one), so that a set
+/// sorted by cell comes in many short lines: the units of parallel work of the fluid's pair loops.
 #[derive(Clone, Debug)]
 pub struct CellGrid {
     lo: DVec2,
@@ -41,6 +44,8 @@ pub struct CellGrid {
     inv_cell: f64,
     nx: usize,
     ny: usize,
+    /// Whether lines are columns (cells numbered cx·ny + cy) rather than rows (cy·nx + cx).
+    by_columns: bool,
 }
 
 impl CellGrid {
@@ -72,11 +77,27 @@ impl CellGrid {
             inv_cell: 1.0 / cell,
             nx,
             ny,
+            by_columns: nx > ny,
         }
     }
 
     pub fn cell_count(&self) -> usize {
         self.nx * self.ny
+    }
+
+    /// How many lines of cells there are, and how many cells each holds.
+    pub fn lines(&self) -> (usize, usize) {
+        if self.by_columns {
+            (self.nx, self.ny)
+        } else {
+            (self.ny, self.nx)
+        }
+    }
+
+    /// (line, position along it) of cell (cx, cy).
+    #[inline(always)]
+    fn line_coords(&self, (cx, cy): (usize, usize)) -> (usize, usize) {
+        if self.by_columns { (cx, cy) } else { (cy, cx) }
     }
 
     /// The box the grid covers.
@@ -98,8 +119,11 @@ impl CellGrid {
     /// Index of the cell holding `p`; `cell_count()` (the "outside" bucket) outside the box.
     #[inline(always)]
     pub fn cell_of(&self, p: DVec2) -> usize {
-        self.coords(p)
-            .map_or(self.cell_count(), |(cx, cy)| cy * self.nx + cx)
+        let len = self.lines().1;
+        self.coords(p).map_or(self.cell_count(), |c| {
+            let (line, at) = self.line_coords(c);
+            line * len + at
+        })
     }
 
     /// Sorts `points` by cell (stable; points outside the box go to a last, never-visited
@@ -140,15 +164,17 @@ impl CellGrid {
         reach: usize,
         mut f: impl FnMut(std::ops::Range<usize>),
     ) {
-        let Some((cx, cy)) = self.coords(p) else {
+        let Some(c) = self.coords(p) else {
             return;
         };
-        let x0 = cx.saturating_sub(reach);
-        let x1 = (cx + reach).min(self.nx - 1);
-        for row in cy.saturating_sub(reach)..=(cy + reach).min(self.ny - 1) {
-            let base = row * self.nx;
-            let start = starts[base + x0] as usize;
-            let end = starts[base + x1 + 1] as usize;
+        let (line, at) = self.line_coords(c);
+        let (lines, len) = self.lines();
+        let a0 = at.saturating_sub(reach);
+        let a1 = (at + reach).min(len - 1);
+        for line in line.saturating_sub(reach)..=(line + reach).min(lines - 1) {
+            let base = line * len;
+            let start = starts[base + a0] as usize;
+            let end = starts[base + a1 + 1] as usize;
             if start < end {
                 f(start..end);
             }
@@ -269,7 +295,7 @@ fn retain_from(out: &mut Vec<u32>, start: usize, keep: impl Fn(u32) -> bool) {
 
 /// For each particle of a set, the indices of its candidate fluid neighbours, then of its wall
 /// neighbours. Stored in blocks of consecutive particles, each built and read by one task: for
-/// the fluid one block per row of cells, for the walls blocks of [`BLOCK`]. As the fluid is sorted
+/// the fluid one block per line of cells, for the walls blocks of [`BLOCK`]. As the fluid is sorted
 /// by cell, a block's neighbours span a few thousand indices: they are stored as 16-bit offsets
 /// from the block's smallest index (half the memory and memory traffic of plain indices), and as
 /// plain indices only in a block where they would not fit.
@@ -512,7 +538,7 @@ impl NeighbourLists {
     }
 
     /// For lists that hold each fluid pair once, in the list of its lower index, and whose blocks
-    /// reach only into themselves and the next block (the fluid's rows of cells): calls
+    /// reach only into themselves and the next block (the fluid's lines of cells): calls
     /// `f(scratch, block, own, next)` once per block, where `own` is the block's part of `out`
     /// and `next` the next block's, first for the even blocks (after setting their and the next
     /// blocks' parts to `init`), then for the odd ones. No two tasks of a phase write the same
@@ -875,7 +901,7 @@ impl Neighbourhood {
         // The sort's key buffer, free until the next sort, holds the blocks' boundaries.
         let mut firsts = std::mem::take(&mut self.keys);
         let this = &*self;
-        let (nx, ny) = (this.grid.nx, this.grid.ny);
+        let (lines, len) = this.grid.lines();
         let cells = &this.fluid_cells;
         // A contiguous range of the fluid: test its distances to x in lockstep (contiguous
         // loads, vectorised), then keep the near ones without a branch (about a third are not
@@ -900,29 +926,30 @@ impl Neighbourhood {
                 start += n;
             }
         };
-        // The fluid's blocks are its rows of cells (and last, the particles outside the grid,
+        // The fluid's blocks are its lines of cells (and last, the particles outside the grid,
         // which have no neighbours). Each pair is listed once, by its lower index: particle i
-        // of cell (cx, cy) lists the later particles of cells cx - 1..=cx + 1 of rows cy and
-        // cy + 1, all of which come after it in the cell order. The cells are those the sort
-        // put the particles in (for a restored run, those of the last rebuild, with `radius`
-        // grown to cover the moves since), so a block only reaches into itself and the next.
+        // of the cell at position a of line l lists the later particles of cells a - 1..=a + 1
+        // of lines l and l + 1, all of which come after it in the cell order. The cells are
+        // those the sort put the particles in (for a restored run, those of the last rebuild,
+        // with `radius` grown to cover the moves since), so a block only reaches into itself
+        // and the next.
         firsts.clear();
-        firsts.extend((0..=ny).map(|row| cells[row * nx]));
+        firsts.extend((0..=lines).map(|line| cells[line * len]));
         firsts.push(fluid.len() as u32);
         fluid_lists.build(
             &firsts,
-            |row, i, out| {
-                if row >= ny {
+            |line, i, out| {
+                if line >= lines {
                     return;
                 }
-                let row_cells = &cells[row * nx..=(row + 1) * nx];
-                let cx = row_cells.partition_point(|&s| s as usize <= i) - 1;
-                let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(nx - 1));
+                let line_cells = &cells[line * len..=(line + 1) * len];
+                let at = line_cells.partition_point(|&s| s as usize <= i) - 1;
+                let (a0, a1) = (at.saturating_sub(1), (at + 1).min(len - 1));
                 let start = out.len();
-                near_in(fluid[i], i + 1..row_cells[x1 + 1] as usize, out);
-                if row + 1 < ny {
-                    let next = &cells[(row + 1) * nx..];
-                    let range = next[x0] as usize..next[x1 + 1] as usize;
+                near_in(fluid[i], i + 1..line_cells[a1 + 1] as usize, out);
+                if line + 1 < lines {
+                    let next = &cells[(line + 1) * len..];
+                    let range = next[a0] as usize..next[a1 + 1] as usize;
                     near_in(fluid[i], range, out);
                 }
                 if !S::SEES_ALL {
@@ -940,7 +967,7 @@ impl Neighbourhood {
                             }
                         }
                     });
-                // Cells come in row order, walls in set-up order within them: make the order
+                // Cells come in line order, walls in set-up order within them: make the order
                 // the ascending one that the fluid lists have.
                 out[start..].sort_unstable();
                 if !S::SEES_ALL {
@@ -1009,7 +1036,7 @@ impl Neighbourhood {
     /// a pair can close in by the skin from the build and the particles have moved up to the skin
     /// since, so the lists take every pair within the list radius plus the skin (fluid pairs from
     /// the cells the saved ranges put the particles in, walls from two cells around): the saved
-    /// run's lists hold the same pairs within the support, in the same order and the same rows,
+    /// run's lists hold the same pairs within the support, in the same order and the same lines,
     /// and the extra ones beyond it add exact zeros, so the sums come out the same.
     pub fn restore(
         &mut self,
