@@ -104,12 +104,7 @@ impl Options {
 /// Spacings giving about [`DEFAULT_SIZES`] fluid particles: dx = sqrt(fluid area / N), rounded
 /// to 3 significant digits (dam_break: 0.00292, 0.00146, 0.00073, i.e. L/50, L/100, L/200).
 pub fn default_dx_list(case: &Case) -> Vec<f64> {
-    let area: f64 = case
-        .spec
-        .fluid_blocks
-        .iter()
-        .map(|b| (b.x[1] - b.x[0]) * (b.y[1] - b.y[0]))
-        .sum();
+    let area = case.spec.fluid_area();
     DEFAULT_SIZES
         .iter()
         .map(|n| round_sig((area / n).sqrt(), 3))

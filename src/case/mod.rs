@@ -458,13 +458,7 @@ fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
             ));
         }
     }
-    let fluid_area: f64 = s
-        .fluid_blocks
-        .iter()
-        .map(|b| (b.x[1] - b.x[0]) * (b.y[1] - b.y[0]))
-        .sum();
-    let wall_area = 2.0 * (t.width + t.height) * wall_layers as f64 * r.dx;
-    let particles = (fluid_area + wall_area) / (r.dx * r.dx);
+    let particles = s.estimated_particles(r.dx, wall_layers);
     if particles > MAX_PARTICLES {
         return Err(invalid(
             "resolution.dx",

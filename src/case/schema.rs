@@ -43,6 +43,22 @@ pub struct CaseFile {
     pub study: Option<StudySpec>,
 }
 
+impl CaseFile {
+    /// The water's initial area [m²]: the sum of the fluid blocks (which must not overlap).
+    pub fn fluid_area(&self) -> f64 {
+        self.fluid_blocks
+            .iter()
+            .map(|b| (b.x[1] - b.x[0]) * (b.y[1] - b.y[0]))
+            .sum()
+    }
+
+    /// About how many particles, fluid and tank walls, a run at spacing `dx` makes.
+    pub fn estimated_particles(&self, dx: f64, wall_layers: usize) -> f64 {
+        let walls = 2.0 * (self.tank.width + self.tank.height) * wall_layers as f64 * dx;
+        (self.fluid_area() + walls) / (dx * dx)
+    }
+}
+
 /// The `[study]` table: what `sphlab study CASE` runs when no options are given.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]

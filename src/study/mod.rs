@@ -452,15 +452,7 @@ impl Plan {
 
     /// Fluid and wall particles of a run, from the case's areas.
     pub fn estimated_particles(case: &Case) -> f64 {
-        let s = &case.spec;
-        let dx = case.dx();
-        let fluid: f64 = s
-            .fluid_blocks
-            .iter()
-            .map(|b| (b.x[1] - b.x[0]) * (b.y[1] - b.y[0]))
-            .sum();
-        let walls = 2.0 * (s.tank.width + s.tank.height) * case.wall_layers() as f64 * dx;
-        (fluid + walls) / (dx * dx)
+        case.spec.estimated_particles(case.dx(), case.wall_layers())
     }
 
     /// Time steps to `until` at the acoustic limit dt = cfl·h/c0 (fewer than a run takes: the
