@@ -621,8 +621,15 @@ where
         // ρ0 (else it comes away in tension: -52% in cases/drop_on_pool.toml at dx = 2 mm). Where
         // the support is full the water is attached and the term stays whole: clipping it there
         // biased the dam break's wall heights (issue 14). [`DensitySums::rate`] decides which.
+        // Tension beyond the model's own compressibility is not attached water but a separation
+        // whose gap has not opened yet: there the term is clipped whatever the support.
         if rho_i < rho0 {
-            s.wall_tension = (-drho_wall).max(0.0);
+            let pull = (-drho_wall).max(0.0);
+            if rho_i < rho0 * (1.0 - ATTACHED_TENSION) {
+                s.rate += pull;
+            } else {
+                s.wall_tension = pull;
+            }
         }
     }
 }
@@ -638,6 +645,14 @@ pub struct DensitySums {
     /// ∇·r, the free-surface indicator.
     div_r: f64,
 }
+
+/// The largest density deficit, 1 − ρ/ρ0, of water attached to a wall: the weakly compressible
+/// model's own scale, the 1% density variation its sound speed c0 = 10·U_max is chosen for
+/// (Monaghan 1994). Attached flow stays inside it (the dam break's front and wall heights do not
+/// move at three digits with it); water separating from a corner goes beyond it (without this limit, the stability
+/// suite's taller obstacle at L/40 let a particle 1.85 mm into the obstacle's corner at 0.81 s:
+/// water in tension next to a wall feels no wall pressure, so nothing stopped it).
+pub const ATTACHED_TENSION: f64 = 0.01;
 
 /// ∇·r below which a particle's support is cut by a free surface: 1.5 in 2D (Lee et al. 2008),
 /// against 2 in the bulk and about 1 on a flat surface.
