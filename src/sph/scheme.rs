@@ -602,7 +602,8 @@ where
             }
         }
         let mut drho_wall = 0.0;
-        let mut div_r_wall = 0.0;
+        // Σ_w m_w r_iw·∇W_iw: the walls' part of ∇·r, divided by ρ0 once below.
+        let mut wall_r_grad = 0.0;
         near_walls.for_each(|w| {
             let r = xi - walls.pos[w];
             let r2 = r.length_squared();
@@ -610,12 +611,12 @@ where
                 let v_iw = kin.relative(w, vi);
                 let grad_factor = self.kernel.wall_grad_factor(r2.sqrt());
                 drho_wall += walls.mass[w] * v_iw.dot(r * grad_factor);
-                div_r_wall -= walls.mass[w] / rho0 * r2 * grad_factor;
+                wall_r_grad += walls.mass[w] * r2 * grad_factor;
             }
         });
         let s = sums.of(i);
         s.rate += drho + drho_wall;
-        s.div_r += div_r + div_r_wall;
+        s.div_r += div_r - wall_r_grad / rho0;
         // Water leaving a wall where air can reach it lets the air in; it does not stretch. So
         // there moving away from the wall may relax a compression but not expand the fluid below
         // ρ0 (else it comes away in tension: -52% in cases/drop_on_pool.toml at dx = 2 mm). Where
@@ -649,9 +650,10 @@ pub struct DensitySums {
 /// The largest density deficit, 1 − ρ/ρ0, of water attached to a wall: the weakly compressible
 /// model's own scale, the 1% density variation its sound speed c0 = 10·U_max is chosen for
 /// (Monaghan 1994). Attached flow stays inside it (the dam break's front and wall heights do not
-/// move at three digits with it); water separating from a corner goes beyond it (without this limit, the stability
-/// suite's taller obstacle at L/40 let a particle 1.85 mm into the obstacle's corner at 0.81 s:
-/// water in tension next to a wall feels no wall pressure, so nothing stopped it).
+/// move at three digits with it); water separating from a corner goes beyond it. Without this
+/// limit the stability suite's taller obstacle at L/40 let a particle 1.85 mm into the
+/// obstacle's corner at 0.81 s: water in tension next to a wall feels no wall pressure, so
+/// nothing stopped it.
 pub const ATTACHED_TENSION: f64 = 0.01;
 
 /// ∇·r below which a particle's support is cut by a free surface: 1.5 in 2D (Lee et al. 2008),
