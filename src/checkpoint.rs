@@ -11,6 +11,7 @@
 use crate::case::{Case, CaseError};
 use crate::health::HealthState;
 use crate::probes::ProbeSeries;
+use crate::sph::effects::entrapped_air::TrappedAirState;
 use crate::sph::neighbours::NeighbourState;
 use crate::sph::{DensityExtreme, RunStats, SolverState, SolverView};
 use glam::DVec2;
@@ -23,8 +24,9 @@ const MAGIC: &[u8; 8] = b"SPHLABCK";
 /// 4: each particle's displacement since the last rebuild, instead of one bound for all;
 /// 5: the texts of the files the case names, and a CRC-32 at the end;
 /// 6: the time of the last list rebuild (where moving walls stood then);
-/// 7: cells numbered by columns in a grid wider than tall (the fluid's cell ranges change meaning).
-const VERSION: u32 = 7;
+/// 7: cells numbered by columns in a grid wider than tall (the fluid's cell ranges change meaning);
+/// 8: the map of the trapped air and the air of each cavity (`entrapped_air`).
+const VERSION: u32 = 8;
 /// File name of a run's checkpoint inside its output folder.
 pub const FILE: &str = "checkpoint.bin";
 
@@ -134,6 +136,10 @@ impl Checkpoint {
             rebuilds: r.u64()?,
             built_at: r.f64()?,
         };
+        let air = TrappedAirState {
+            labels: r.u32s()?,
+            a0: r.f64s()?,
+        };
         let health = HealthState {
             energy_start: r.f64()?,
             work: r.f64()?,
@@ -182,6 +188,7 @@ impl Checkpoint {
                     },
                 },
                 neighbours,
+                air,
             },
             health,
             next_sample,
@@ -288,6 +295,8 @@ impl CheckpointView<'_> {
         }
         w.u64(nb.rebuilds)?;
         w.f64(nb.built_at)?;
+        w.u32s(s.air_labels)?;
+        w.f64s(s.air_a0)?;
         let h = &self.health;
         for v in [h.energy_start, h.work, h.dt_start] {
             w.f64(v)?;
@@ -447,6 +456,10 @@ mod tests {
                     displacement: vec![Vec2::new(1e-4, -2.5e-5), Vec2::ZERO],
                     rebuilds: 17,
                     built_at: 0.125,
+                },
+                air: TrappedAirState {
+                    labels: vec![u32::MAX, 0, u32::MAX - 1],
+                    a0: vec![2.5e-3],
                 },
             },
             health: HealthState {

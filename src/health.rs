@@ -165,7 +165,8 @@ impl Health {
 }
 
 /// Σ m (|v|²/2 − g·x): kinetic plus gravitational potential energy (per metre of depth in 2D),
-/// with the potential zero at the origin (the tank's floor, left wall).
+/// with the potential zero at the origin (the tank's floor, left wall), plus the elastic energy
+/// of trapped air (which gives back what compressing it took).
 pub fn mechanical_energy(sim: &Simulation) -> f64 {
     let g: DVec2 = sim.body().gravity;
     let f = &sim.fluid;
@@ -175,7 +176,8 @@ pub fn mechanical_energy(sim: &Simulation) -> f64 {
         .zip(&f.vel)
         .map(|(x, v)| 0.5 * v.length_squared() - g.dot(*x))
         .sum();
-    f.mass * specific
+    let air = sim.trapped_air().map_or(0.0, |a| a.stored_energy());
+    f.mass * specific + air
 }
 
 /// `v` with `decimals` decimals, or in scientific notation where that would be a wall of digits

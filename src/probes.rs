@@ -5,6 +5,7 @@
 use crate::case::Case;
 use crate::case::schema::{FrontFrom, ProbeKind};
 use crate::sph::Simulation;
+use crate::sph::cavities::{AirMap, Opening, Spread};
 use crate::sph::kernel::{Kernel, WithKernel};
 use crate::util::grid::ScalarGrid;
 use glam::DVec2;
@@ -240,8 +241,12 @@ impl<'a, K: Kernel> Field<'a, K> {
     }
 
     /// Shepard interpolation of the pressure of fluid and wall particles.
+    /// Where x lies in a cavity with trapped air, the air's pressure.
     fn pressure(&self, x: DVec2) -> f64 {
         let s = self.sim;
+        if let Some(p) = s.trapped_air().and_then(|a| a.pressure_at(x)) {
+            return p;
+        }
         let (pf, pw) = self.sums(x, |f| s.pressure(f), |w| s.walls.state[w].p);
         let (vf, vw) = self.sums(x, |_| 1.0, |_| 1.0);
         if vf + vw > 0.0 {
@@ -251,75 +256,20 @@ impl<'a, K: Kernel> Field<'a, K> {
         }
     }
 
-    /// The area of air enclosed by water in `region`: on square cells of side `cell`, a cell is
-    /// solid where the walls fill half the kernel around its centre, water where the fluid
-    /// fraction is at least 0.5 (the free surface's definition), air otherwise; air connected
-    /// (through air, side by side) to the region's top edge is open air, the rest is enclosed.
-    fn enclosed_air(&self, [x0, x1, y0, y1]: [f64; 4], cell: f64) -> f64 {
-        let nx = ((x1 - x0) / cell).ceil().max(1.0) as usize;
-        let ny = ((y1 - y0) / cell).ceil().max(1.0) as usize;
-        let (wx, wy) = ((x1 - x0) / nx as f64, (y1 - y0) / ny as f64);
-        // Each particle spreads its kernel-weighted volume onto the cell centres within its
-        // support (a scatter over particles: far cheaper than a gather at every cell). In f32:
-        // the sums are only compared with 0.5, and the grids have a few cells per particle.
-        let (mut fluid, mut walls) = (vec![0.0f32; nx * ny], vec![0.0f32; nx * ny]);
-        let reach = self.support2.sqrt();
-        let spread = |grid: &mut [f32], x: DVec2, volume: f64| {
-            let range = |lo: f64, w: f64, n: usize, c: f64| {
-                let a = ((c - reach - lo) / w - 0.5).ceil().max(0.0) as usize;
-                let b = ((c + reach - lo) / w - 0.5).floor().min(n as f64 - 1.0);
-                (b >= 0.0).then_some(a..=b as usize)
-            };
-            let (Some(is), Some(js)) = (range(x0, wx, nx, x.x), range(y0, wy, ny, x.y)) else {
-                return;
-            };
-            for j in js {
-                let cy = y0 + (j as f64 + 0.5) * wy;
-                for i in is.clone() {
-                    let c = DVec2::new(x0 + (i as f64 + 0.5) * wx, cy);
-                    let r2 = (c - x).length_squared();
-                    if r2 < self.support2 {
-                        grid[j * nx + i] += (volume * self.kernel.w(r2.sqrt())) as f32;
-                    }
-                }
-            }
-        };
+    /// The area of air enclosed by water in `region`, on square cells of side `cell`: air
+    /// connected (through air, side by side) to the region's top edge is open air, the rest is
+    /// enclosed (see [`AirMap`]).
+    fn enclosed_air(&self, region: [f64; 4], cell: f64) -> f64 {
         let s = self.sim;
-        for (x, rho) in s.fluid.pos.iter().zip(&s.fluid.rho) {
-            spread(&mut fluid, *x, s.fluid.mass / rho);
-        }
-        for (x, m) in s.walls.pos.iter().zip(&s.walls.mass) {
-            spread(&mut walls, *x, m / self.rho0);
-        }
-        let air: Vec<bool> = fluid
-            .iter()
-            .zip(&walls)
-            .map(|(&f, &w)| w < 0.5 && f / (1.0 - w).max(0.2) < 0.5)
-            .collect();
-        drop((fluid, walls));
-        // Flood the open air from the top row.
-        let mut open = vec![false; nx * ny];
-        let mut stack: Vec<usize> = ((ny - 1) * nx..ny * nx).filter(|&k| air[k]).collect();
-        for &k in &stack {
-            open[k] = true;
-        }
-        while let Some(k) = stack.pop() {
-            let (i, j) = (k % nx, k / nx);
-            let neighbours = [
-                (i > 0).then(|| k - 1),
-                (i + 1 < nx).then(|| k + 1),
-                (j > 0).then(|| k - nx),
-                (j + 1 < ny).then(|| k + nx),
-            ];
-            for n in neighbours.into_iter().flatten() {
-                if air[n] && !open[n] {
-                    open[n] = true;
-                    stack.push(n);
-                }
-            }
-        }
-        let enclosed = air.iter().zip(&open).filter(|&(&a, &o)| a && !o).count();
-        enclosed as f64 * wx * wy
+        let spread = Spread {
+            fluid: &s.fluid,
+            walls: &s.walls,
+            rho0: self.rho0,
+            kernel: self.kernel,
+            support2: self.support2,
+        };
+        let map = AirMap::scan(&spread, region, cell, Opening::Top);
+        map.enclosed_cells() as f64 * map.cell.x * map.cell.y
     }
 
     /// The pressure on a wall's face at x, as the wall boundary condition extrapolates it from

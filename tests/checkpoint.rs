@@ -52,20 +52,27 @@ fn run_json_physics(dir: &Path) -> String {
 
 #[test]
 fn resumed_runs_match_an_uninterrupted_run_bit_for_bit() {
-    resumes_exactly("dam_break");
+    resumes_exactly("dam_break", "0.0073");
 }
 
 #[test]
 fn a_resumed_run_with_a_moving_plate_matches_too() {
     // The gate moves between the legs, and which pairs it separates was decided at the last
     // list build before the checkpoint: a resumed run must decide the same.
-    resumes_exactly("dam_break_gate");
+    resumes_exactly("dam_break_gate", "0.0073");
 }
 
-fn resumes_exactly(case: &str) {
+#[test]
+fn a_resumed_run_with_trapped_air_matches_too() {
+    // The map of the cavities and the air each holds travel in the checkpoint; the map is
+    // redrawn every 10 steps, wherever the legs stop.
+    resumes_exactly("diving_bell", "0.005");
+}
+
+fn resumes_exactly(case: &str, dx: &str) {
     let dir = scratch(&format!("legs_{case}"));
     let (legs, whole) = (dir.join("legs"), dir.join("whole"));
-    let common = ["--dx", "0.0073"];
+    let common = ["--dx", dx];
     ok(&sphlab(
         &[
             &[

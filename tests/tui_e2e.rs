@@ -201,7 +201,7 @@ fn a_built_in_case_at_a_given_dx_runs_to_its_end_in_tmux() {
     let command = format!("{} tui still_water --dx 0.02", env!("CARGO_BIN_EXE_sphlab"));
     t.keys(&[&command, "Enter"]);
     let s = t.wait("the end of the case", 60.0, |s| s.contains("finished"));
-    assert!(s.contains("dam_break (built in)"), "{s}");
+    assert!(s.contains("sloshing (built in)"), "{s}");
     assert_eq!(
         field(&s, "N=").unwrap(),
         120.0,

@@ -21,6 +21,7 @@ const BUILT_IN: &[(&str, &str)] = &[
         "dam_break_obstacle",
         include_str!("../../cases/dam_break_obstacle.toml"),
     ),
+    ("diving_bell", include_str!("../../cases/diving_bell.toml")),
     (
         "drop_on_pool",
         include_str!("../../cases/drop_on_pool.toml"),

@@ -124,6 +124,9 @@ impl Case {
             no_slip: s.tank.walls == WallCondition::NoSlip,
             cfl: s.time.cfl,
             bounds: (-margin, DVec2::new(s.tank.width, s.tank.height) + margin),
+            tank: [0.0, s.tank.width, 0.0, s.tank.height],
+            roof: s.tank.roof,
+            dx,
         };
         Simulation::new(fluid, walls, config)
     }

@@ -22,6 +22,11 @@ pub struct SolverConfig {
     pub cfl: f64,
     /// Box the neighbour grid covers (particles outside still work, only slower).
     pub bounds: (DVec2, DVec2),
+    /// The tank's inside, [x0, x1, y0, y1] [m], and whether a roof closes it.
+    pub tank: [f64; 4],
+    pub roof: bool,
+    /// Particle spacing [m].
+    pub dx: f64,
 }
 
 impl SolverConfig {

@@ -12,8 +12,11 @@
 //! density and velocity stable; updating both from one stale evaluation would amount to forward
 //! Euler for sound waves and grow without bound.
 
+use super::cavities::{Opening, Spread};
 use super::config::SolverConfig;
 use super::effects::BodyForce;
+use super::effects::entrapped_air::{TrappedAir, TrappedAirState};
+use super::kernel::AnyKernel;
 use super::memory::vec_bytes;
 use super::neighbours::{
     CellGrid, Extent, NeighbourState, NeighbourView, Neighbourhood, permute, permute_ids,
@@ -86,6 +89,8 @@ pub struct SolverState {
     pub max_speed: f64,
     pub stats: RunStats,
     pub neighbours: NeighbourState,
+    /// The map of the trapped air (empty without the `entrapped_air` effect).
+    pub air: TrappedAirState,
 }
 
 /// [`SolverState`] borrowed, from a running simulation or a saved state: what a checkpoint writes.
@@ -103,6 +108,8 @@ pub struct SolverView<'a> {
     pub max_speed: f64,
     pub stats: RunStats,
     pub neighbours: NeighbourView<'a>,
+    pub air_labels: &'a [u32],
+    pub air_a0: &'a [f64],
 }
 
 impl SolverView<'_> {
@@ -121,6 +128,10 @@ impl SolverView<'_> {
             max_speed: self.max_speed,
             stats: self.stats,
             neighbours: self.neighbours.to_state(),
+            air: TrappedAirState {
+                labels: self.air_labels.to_vec(),
+                a0: self.air_a0.to_vec(),
+            },
         }
     }
 }
@@ -140,6 +151,8 @@ impl SolverState {
             max_speed: self.max_speed,
             stats: self.stats,
             neighbours: self.neighbours.view(),
+            air_labels: &self.air.labels,
+            air_a0: &self.air.a0,
         }
     }
 }
@@ -173,6 +186,8 @@ pub struct Simulation {
     density_sums: Vec<DensitySums>,
     /// Where the particles of moving bodies stood when the lists were last built.
     walls_at_build: Vec<DVec2>,
+    /// The air that cavities hold, with the `entrapped_air` effect.
+    air: Option<TrappedAir>,
 }
 
 impl Simulation {
@@ -207,6 +222,13 @@ impl Simulation {
         let scheme = scheme::assemble(&config, Isa::from_env());
         let body = config.effects.body_force();
         let effects_dt_limit = config.effects.dt_limit(&config.terms());
+        let opening = if config.roof {
+            Opening::Closed
+        } else {
+            Opening::Top
+        };
+        let air = (config.effects.entrapped_air.clone())
+            .map(|a| TrappedAir::new(a, config.tank, opening, config.dx));
         let mut sim = Self {
             fluid,
             walls,
@@ -232,6 +254,7 @@ impl Simulation {
             scratch: sv,
             density_sums: vec![DensitySums::default(); n],
             walls_at_build: Vec::new(),
+            air,
         };
         sim.rebuild_neighbours();
         sim.forces();
@@ -256,6 +279,8 @@ impl Simulation {
             max_speed: self.max_speed,
             stats: self.stats,
             neighbours: self.nb.view(),
+            air_labels: self.air.as_ref().map_or(&[], |a| &a.map().labels),
+            air_a0: self.air.as_ref().map_or(&[], |a| a.a0()),
         }
     }
 
@@ -295,7 +320,39 @@ impl Simulation {
             self.walls.bodies.place(self.t, &mut self.walls.pos);
             self.measure_wall_moves();
         }
+        match (&mut self.air, s.air.labels.is_empty()) {
+            (Some(air), false) => {
+                air.restore(s.air, 2.0 * self.config.h)?;
+                self.with_air(|air, spread, nb, _| air.measure(spread, nb));
+            }
+            (None, true) => {}
+            (Some(_), true) => return Err("the checkpoint holds no map of trapped air".into()),
+            (None, false) => return Err("the checkpoint holds trapped air the case lacks".into()),
+        }
         Ok(())
+    }
+
+    /// The air that cavities hold (with the `entrapped_air` effect).
+    pub fn trapped_air(&self) -> Option<&TrappedAir> {
+        self.air.as_ref()
+    }
+
+    /// Calls `f` with the trapped air, the particles as the kernel spreads them, the neighbour
+    /// search and dv/dt, if the case declares `entrapped_air`.
+    fn with_air(
+        &mut self,
+        f: impl FnOnce(&mut TrappedAir, &Spread<AnyKernel>, &Neighbourhood, &mut [DVec2]),
+    ) {
+        let Some(air) = &mut self.air else { return };
+        let c = &self.config;
+        let spread = Spread {
+            fluid: &self.fluid,
+            walls: &self.walls,
+            rho0: c.eos.rho0,
+            kernel: c.kernel.any(c.h),
+            support2: 4.0 * c.h * c.h,
+        };
+        f(air, &spread, &self.nb, &mut self.rates.acc);
     }
 
     /// Places the moving bodies at the current time and tells the neighbour search how far their
@@ -573,6 +630,8 @@ impl Simulation {
             &self.walls,
             &mut self.rates.acc,
         );
+        let step = self.steps;
+        self.with_air(|air, spread, nb, acc| air.act(step, spread, nb, acc));
         clock.lap(Phase::Forces);
     }
 

@@ -49,6 +49,45 @@ impl KernelKind {
     }
 }
 
+impl KernelKind {
+    /// This kernel for smoothing length h, chosen at run time: for the few evaluations outside
+    /// the neighbour loops, where a branch per call costs nothing that matters.
+    pub fn any(self, h: f64) -> AnyKernel {
+        match self {
+            KernelKind::CubicSpline => AnyKernel::CubicSpline(CubicSpline::new(h)),
+            KernelKind::WendlandC2 => AnyKernel::WendlandC2(WendlandC2::new(h)),
+        }
+    }
+}
+
+/// One of the kernels, chosen at run time ([`KernelKind::any`]).
+#[derive(Clone, Copy, Debug)]
+pub enum AnyKernel {
+    CubicSpline(CubicSpline),
+    WendlandC2(WendlandC2),
+}
+
+impl Kernel for AnyKernel {
+    fn w(&self, r: f64) -> f64 {
+        match self {
+            AnyKernel::CubicSpline(k) => k.w(r),
+            AnyKernel::WendlandC2(k) => k.w(r),
+        }
+    }
+    fn grad_factor(&self, r: f64) -> f64 {
+        match self {
+            AnyKernel::CubicSpline(k) => k.grad_factor(r),
+            AnyKernel::WendlandC2(k) => k.grad_factor(r),
+        }
+    }
+    fn peak_radius(&self) -> f64 {
+        match self {
+            AnyKernel::CubicSpline(k) => k.peak_radius(),
+            AnyKernel::WendlandC2(k) => k.peak_radius(),
+        }
+    }
+}
+
 /// What [`KernelKind::with`] hands the concrete kernel to.
 pub trait WithKernel {
     type Output;

@@ -2,6 +2,7 @@
 //! the time integrator. It knows nothing of case files, terminals or pixels.
 
 pub mod bodies;
+pub mod cavities;
 pub mod config;
 pub mod effects;
 pub mod integrator;

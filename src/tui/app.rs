@@ -622,6 +622,7 @@ mod tests {
                 "dam_break_gate",
                 "dam_break_impact",
                 "dam_break_obstacle",
+                "diving_bell",
                 "drop_on_pool",
                 "sloshing",
                 "still_water",

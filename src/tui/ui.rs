@@ -1070,7 +1070,7 @@ mod tests {
             "dam_break",
             "dam_break_impact",
             "dam_break_obstacle",
-            "drop_on_pool",
+            "diving_bell",
         ] {
             assert!(s.contains(name), "{name} missing:\n{s}");
         }

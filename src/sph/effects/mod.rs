@@ -9,7 +9,9 @@
 //! - `density`: a pairwise term of dρ/dt ([`DensityEffect`]);
 //! - `body`: the body force every particle feels ([`BodyEffect`]);
 //! - `state`: the equation of state ([`StateEffect`]);
-//! - `particle`: a change of each particle's velocity after every step ([`ParticleEffect`]).
+//! - `particle`: a change of each particle's velocity after every step ([`ParticleEffect`]);
+//! - `cavity`: a state of its own, kept on a map of the flow's cavities, that pushes on the
+//!   water around them (the solver holds it: [`entrapped_air::TrappedAir`]).
 //!
 //! From the registry come [`EffectsSpec`] (the case file's `[effects]` table, unknown effects
 //! rejected), [`REGISTRY`] (what front ends list), and [`with_terms`], which turns the declared
@@ -388,6 +390,7 @@ registry! {
     density_diffusion: DensityDiffusion => density,
     tank_motion: TankMotion => body,
     wave_damping: WaveDamping => particle,
+    entrapped_air: EntrappedAir => cavity,
 }
 
 pub use pressure::Tait;
