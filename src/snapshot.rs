@@ -67,7 +67,8 @@ pub fn view_height(case: &Case) -> f64 {
 }
 
 /// First bytes of [`Snapshot::to_bytes`], with the format's version.
-const MAGIC: &[u8] = b"sphlab snapshot 1\n";
+/// 2: and the trapped air.
+const MAGIC: &[u8] = b"sphlab snapshot 2\n";
 
 /// The fluid at one instant, in the tank's frame, in SI units.
 #[derive(Clone, Debug)]
@@ -87,6 +88,10 @@ pub struct Snapshot {
     /// The probes' fluid fraction over the view ([`Snapshot::with_surface`]), whose 0.5
     /// iso-line pictures draw as the free surface; None unless asked for.
     pub fraction: Option<Arc<ScalarGrid>>,
+    /// Air the water has trapped (`entrapped_air`): its cells as runs [x0, x1, y0, y1], and
+    /// each cavity's centre with its gauge pressure [Pa].
+    pub trapped_air: Vec<[f64; 4]>,
+    pub bubbles: Vec<(DVec2, f64)>,
 }
 
 impl Snapshot {
@@ -107,6 +112,10 @@ impl Snapshot {
                 Vec::new()
             },
             fraction: None,
+            trapped_air: sim.trapped_air().map_or_else(Vec::new, |a| a.runs()),
+            bubbles: sim.trapped_air().map_or_else(Vec::new, |a| {
+                a.bubbles().iter().map(|b| (b.centre, b.pressure)).collect()
+            }),
         }
     }
 
@@ -164,6 +173,12 @@ impl Snapshot {
                 values(&mut put, &g.values);
             }
         }
+        let corners: Vec<f64> = self.trapped_air.iter().flatten().copied().collect();
+        values(&mut put, &corners);
+        let centres: Vec<DVec2> = self.bubbles.iter().map(|b| b.0).collect();
+        let pressures: Vec<f64> = self.bubbles.iter().map(|b| b.1).collect();
+        points(&mut put, &centres);
+        values(&mut put, &pressures);
         out
     }
 
@@ -201,10 +216,23 @@ impl Snapshot {
             }
             _ => return None,
         };
+        let corners = r.values()?;
+        let (centres, pressures) = (r.points()?, r.values()?);
         let n = pos.len();
-        if r.next().is_some() || vel.len() != n || pressure.len() != n || density.len() != n {
+        if r.next().is_some()
+            || vel.len() != n
+            || pressure.len() != n
+            || density.len() != n
+            || corners.len() % 4 != 0
+            || centres.len() != pressures.len()
+        {
             return None;
         }
+        let trapped_air = corners
+            .chunks_exact(4)
+            .map(|c| [c[0], c[1], c[2], c[3]])
+            .collect();
+        let bubbles = centres.into_iter().zip(pressures).collect();
         Some(Self {
             scene: Arc::clone(scene),
             t,
@@ -217,6 +245,8 @@ impl Snapshot {
             max_density_error,
             moving_walls,
             fraction,
+            trapped_air,
+            bubbles,
         })
     }
 

@@ -19,6 +19,8 @@ use tiny_skia::{
 pub const BACKGROUND: [u8; 3] = [255, 255, 255];
 pub const WALL: [u8; 3] = [96, 96, 96];
 pub const INK: [u8; 3] = [0, 0, 0];
+/// Air the water has trapped: a pale blue, lighter than any viridis colour the particles take.
+const TRAPPED_AIR: [u8; 3] = [200, 225, 255];
 
 const MARGIN: f32 = 12.0;
 /// Height of the band above each scene that holds its label.
@@ -538,6 +540,7 @@ fn panel(
 ) {
     let local = layout.local();
     let mut scene = blank(local.width as u32, local.height as u32);
+    draw_trapped_air(&mut scene, snap, &local);
     match content {
         Content::Particles => draw_particles(&mut scene, snap, &local, style),
         Content::Surfaces(surfaces) => {
@@ -557,6 +560,44 @@ fn panel(
         None,
     );
     axes(pixmap, layout);
+}
+
+/// Air the water has trapped (`entrapped_air`), shaded pale blue under the particles, with its
+/// gauge pressure beside it in kPa.
+fn draw_trapped_air(pixmap: &mut Pixmap, snap: &Snapshot, layout: &SceneLayout) {
+    if snap.trapped_air.is_empty() {
+        return;
+    }
+    let mut path = PathBuilder::new();
+    for &[x0, x1, y0, y1] in &snap.trapped_air {
+        let (a, b) = (layout.to_pixel(x0, y1), layout.to_pixel(x1, y0));
+        if let Some(r) = Rect::from_ltrb(a.0, a.1, b.0, b.1) {
+            path.push_rect(r);
+        }
+    }
+    if let Some(path) = path.finish() {
+        pixmap.fill_path(
+            &path,
+            &paint(TRAPPED_AIR),
+            FillRule::Winding,
+            Transform::identity(),
+            None,
+        );
+    }
+    for &(centre, p) in &snap.bubbles {
+        let (x, y) = layout.to_pixel(centre.x, centre.y);
+        let text = format!("{:+.2} kPa", 1e-3 * p);
+        let h = TextStyle::Small.height() as f32;
+        draw_text(
+            pixmap,
+            &text,
+            x,
+            y - 0.5 * h,
+            Anchor::TopCenter,
+            TextStyle::Small,
+            INK,
+        );
+    }
 }
 
 /// Particles as discs of diameter dx, coloured by the style's field.

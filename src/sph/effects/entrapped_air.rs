@@ -148,6 +148,8 @@ pub struct Bubble {
     pub area: f64,
     pub a0: f64,
     pub pressure: f64,
+    /// The mean of its cells' centres [m].
+    pub centre: DVec2,
 }
 
 impl TrappedAir {
@@ -199,14 +201,50 @@ impl TrappedAir {
 
     /// The cavities now: area, area at atmospheric pressure, pressure; those with air only.
     pub fn bubbles(&self) -> Vec<Bubble> {
+        let mut sums = vec![(DVec2::ZERO, 0usize); self.a0.len()];
+        for (k, &l) in self.map.labels.iter().enumerate() {
+            if l < OPEN_AIR {
+                sums[l as usize].0 += self.map.centre(k);
+                sums[l as usize].1 += 1;
+            }
+        }
         (0..self.a0.len())
             .filter(|&k| !self.a0[k].is_nan())
             .map(|k| Bubble {
                 area: self.area[k],
                 a0: self.a0[k],
                 pressure: self.pressure[k],
+                centre: sums[k].0 / sums[k].1.max(1) as f64,
             })
             .collect()
+    }
+
+    /// The cells of the cavities that hold air, as runs along rows, [x0, x1, y0, y1] [m]: what
+    /// pictures shade.
+    pub fn runs(&self) -> Vec<[f64; 4]> {
+        let map = &self.map;
+        let with_air = |k: usize| {
+            let l = map.labels[k];
+            l < OPEN_AIR && !self.a0[l as usize].is_nan()
+        };
+        let mut runs = Vec::new();
+        for j in 0..map.ny {
+            let mut i = 0;
+            while i < map.nx {
+                if !with_air(j * map.nx + i) {
+                    i += 1;
+                    continue;
+                }
+                let start = i;
+                while i < map.nx && with_air(j * map.nx + i) {
+                    i += 1;
+                }
+                let (o, c) = (map.origin, map.cell);
+                let y0 = o.y + j as f64 * c.y;
+                runs.push([o.x + start as f64 * c.x, o.x + i as f64 * c.x, y0, y0 + c.y]);
+            }
+        }
+        runs
     }
 
     /// The pressure of the trapped air at x, if x lies in a cavity with air.
