@@ -218,7 +218,9 @@ enum Command {
                       case's max_speed), body_speed=1.5,3.46,instant (the speed of moving gates \
                       and pistons in m/s; instant removes them), or an effect the case may run \
                       without (see src/sph/effects/): density_diffusion=on,off, \
-                      artificial_viscosity=on,off, laminar_viscosity=on,off.\n\n\
+                      artificial_viscosity=on,off, laminar_viscosity=on,off, \
+                      entrapped_air=off,on (on adds an effect the case does not declare, where \
+                      its parameters all have defaults).\n\n\
                       Examples:\n  sphlab study cases/dam_break.toml\n  \
                       sphlab study dam_break --dx-list 0.0073,0.00365 --until 0.3\n  \
                       sphlab study dam_break --vary kernel=cubic_spline,wendland_c2"

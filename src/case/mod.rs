@@ -200,6 +200,22 @@ impl Case {
         Ok(case)
     }
 
+    /// The case with the effect `name` declared at its default parameters (for effects whose
+    /// parameters all have defaults, such as `entrapped_air`).
+    pub fn with_default_effect(&self, name: &str) -> Result<Self, CaseError> {
+        let mut case = self.clone();
+        case.spec
+            .effects
+            .declare_with_defaults(name)
+            .map_err(|message| CaseError {
+                file: self.path.clone(),
+                field: format!("effects.{name}"),
+                message,
+            })?;
+        case.validate()?;
+        Ok(case)
+    }
+
     /// Where the case came from, for the record: its file's full path where the file exists.
     pub fn origin(&self) -> String {
         std::fs::canonicalize(&self.path)
@@ -751,5 +767,13 @@ mod tests {
             "pressure is required"
         );
         assert!(case.without_effect("no_such_effect").is_err());
+        let air = case.with_default_effect("entrapped_air").unwrap();
+        assert!(air.effect_names().contains(&"entrapped_air"));
+        let wave = case.with_default_effect("wave_damping").unwrap_err();
+        assert!(
+            wave.message.contains("without defaults"),
+            "{}",
+            wave.message
+        );
     }
 }

@@ -147,13 +147,18 @@ impl Knob {
                 let declared = spec.effects.is_declared(e.name);
                 match value {
                     "on" if declared => (case.clone(), label, true),
-                    "on" => {
-                        return Err(format!(
-                            "--vary {name}=on: {} declares no [effects.{name}] (with its \
-                             parameters) to switch on",
-                            case.path.display()
-                        ));
-                    }
+                    "on" => (
+                        case.with_default_effect(name).map_err(|e| {
+                            format!(
+                                "--vary {name}=on: {} declares no [effects.{name}], and {}",
+                                case.path.display(),
+                                e.message
+                            )
+                        })?,
+                        format!("{label} (added with its defaults)"),
+                        false,
+                    ),
+                    "off" if !declared => (case.clone(), label, true),
                     "off" => (
                         case.without_effect(name).map_err(bad)?,
                         format!("{label} ({} removed)", e.label),

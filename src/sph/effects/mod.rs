@@ -222,6 +222,21 @@ macro_rules! registry {
                 self.declared().iter().any(|e| e.name == name)
             }
 
+            /// Declares the effect `name` with its default parameters; an error if its table
+            /// has parameters without defaults, or if no effect has that name.
+            pub fn declare_with_defaults(&mut self, name: &str) -> Result<(), String> {
+                $(
+                    if name == stringify!($name) {
+                        let p: $ty = toml::from_str("").map_err(|_| {
+                            format!("[effects.{name}] has parameters without defaults")
+                        })?;
+                        self.$name = Some(p);
+                        return Ok(());
+                    }
+                )*
+                Err(format!("no effect is called {name}"))
+            }
+
             /// Removes the declared effect `name`; false if it is not declared.
             pub fn remove(&mut self, name: &str) -> bool {
                 $( if name == stringify!($name) { return self.$name.take().is_some(); } )*
