@@ -233,11 +233,21 @@ impl<'a, K: Kernel> Field<'a, K> {
         }
     }
 
-    /// Fluid fraction c = Σ_f V_f W / (1 − Σ_w V_w W): the walls' share of the kernel is taken out
-    /// of the denominator, so that water touching a wall reads c ≈ 1, not ≈ 0.5.
+    /// The fluid fraction at x ([`Spread::fraction`]).
     fn fraction(&self, x: DVec2) -> f64 {
-        let (fluid, walls) = self.sums(x, |_| 1.0, |_| 1.0);
-        fluid / (1.0 - walls).max(0.2)
+        self.spread().fraction(self.sim.neighbourhood(), x)
+    }
+
+    /// The particles as the kernel spreads them, for the fraction and the map of cavities.
+    fn spread(&self) -> Spread<'a, K> {
+        let s = self.sim;
+        Spread {
+            fluid: &s.fluid,
+            walls: &s.walls,
+            rho0: self.rho0,
+            kernel: self.kernel,
+            support2: self.support2,
+        }
     }
 
     /// Shepard interpolation of the pressure of fluid and wall particles.
@@ -260,15 +270,7 @@ impl<'a, K: Kernel> Field<'a, K> {
     /// connected (through air, side by side) to the region's top edge is open air, the rest is
     /// enclosed (see [`AirMap`]).
     fn enclosed_air(&self, region: [f64; 4], cell: f64) -> f64 {
-        let s = self.sim;
-        let spread = Spread {
-            fluid: &s.fluid,
-            walls: &s.walls,
-            rho0: self.rho0,
-            kernel: self.kernel,
-            support2: self.support2,
-        };
-        let map = AirMap::scan(&spread, region, cell, Opening::Top);
+        let map = AirMap::scan(&self.spread(), region, cell, Opening::Top);
         map.enclosed_cells() as f64 * map.cell.x * map.cell.y
     }
 

@@ -57,17 +57,10 @@ impl<K: Kernel> Spread<'_, K> {
         let (mut fluid, mut walls) = (vec![0.0f32; n], vec![0.0f32; n]);
         let (support2, reach) = (self.support2, self.support2.sqrt());
         let spread = |sums: &mut [f32], x: DVec2, volume: f64| {
-            let range = |lo: f64, w: f64, n: usize, c: f64| {
-                let a = ((c - reach - lo) / w - 0.5).ceil().max(0.0) as usize;
-                let b = ((c + reach - lo) / w - 0.5).floor().min(n as f64 - 1.0);
-                (b >= 0.0).then_some(a..=b as usize)
-            };
-            let (o, w) = (grid.origin, grid.cell);
-            let (Some(is), Some(js)) =
-                (range(o.x, w.x, grid.nx, x.x), range(o.y, w.y, grid.ny, x.y))
-            else {
+            let Some((is, js)) = grid.cells_near(x, reach) else {
                 return;
             };
+            let (o, w) = (grid.origin, grid.cell);
             for j in js {
                 let cy = o.y + (j as f64 + 0.5) * w.y;
                 for i in is.clone() {
@@ -250,20 +243,27 @@ impl AirMap {
         nb: &super::neighbours::Neighbourhood,
         k: usize,
     ) -> f64 {
-        let x = self.centre(k);
-        let support2 = spread.support2;
-        let (f, w) = (spread.fluid, spread.walls);
+        spread.fraction(nb, self.centre(k))
+    }
+}
+
+impl<K: Kernel> Spread<'_, K> {
+    /// The fluid fraction at x, c = Σ_f V_f W / (1 − Σ_w V_w W), gathered from the particles
+    /// around: the walls' share of the kernel is taken out of the denominator, so that water
+    /// touching a wall reads c ≈ 1, not ≈ 0.5.
+    pub fn fraction(&self, nb: &super::neighbours::Neighbourhood, x: DVec2) -> f64 {
+        let (f, w) = (self.fluid, self.walls);
         let (mut fluid, mut walls) = (0.0, 0.0);
         nb.for_each_fluid_near(x, |p| {
             let r2 = (x - f.pos[p]).length_squared();
-            if r2 < support2 {
-                fluid += f.mass / f.rho[p] * spread.kernel.w(r2.sqrt());
+            if r2 < self.support2 {
+                fluid += f.mass / f.rho[p] * self.kernel.w(r2.sqrt());
             }
         });
         nb.for_each_wall_near(x, |p| {
             let r2 = (x - w.pos[p]).length_squared();
-            if r2 < support2 {
-                walls += w.mass[p] / spread.rho0 * spread.kernel.w(r2.sqrt());
+            if r2 < self.support2 {
+                walls += w.mass[p] / self.rho0 * self.kernel.w(r2.sqrt());
             }
         });
         fluid / (1.0 - walls).max(0.2)

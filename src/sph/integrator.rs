@@ -227,8 +227,12 @@ impl Simulation {
         } else {
             Opening::Top
         };
-        let air = (config.effects.entrapped_air.clone())
-            .map(|a| TrappedAir::new(a, config.tank, opening, config.dx));
+        let reach = (4.0 * config.h * config.h).sqrt();
+        let air = config
+            .effects
+            .entrapped_air
+            .clone()
+            .map(|a| TrappedAir::new(a, config.tank, opening, config.dx, reach));
         let mut sim = Self {
             fluid,
             walls,
@@ -322,7 +326,7 @@ impl Simulation {
         }
         match (&mut self.air, s.air.labels.is_empty()) {
             (Some(air), false) => {
-                air.restore(s.air, 2.0 * self.config.h)?;
+                air.restore(s.air)?;
                 self.with_air(|air, spread, nb, _| air.measure(spread, nb));
             }
             (None, true) => {}

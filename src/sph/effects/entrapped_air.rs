@@ -129,6 +129,8 @@ pub struct TrappedAir {
     opening: Opening,
     cell: f64,
     min_area: f64,
+    /// The kernel's support radius [m]: how far from a cavity its air pushes.
+    reach: f64,
     map: AirMap,
     /// Per cavity of the map: its air's area at atmospheric pressure, NaN if it holds none.
     a0: Vec<f64>,
@@ -153,8 +155,15 @@ pub struct Bubble {
 }
 
 impl TrappedAir {
-    /// No cavities yet, over the tank `region`, on cells of side dx.
-    pub fn new(params: EntrappedAir, region: [f64; 4], opening: Opening, dx: f64) -> Self {
+    /// No cavities yet, over the tank `region`, on cells of side dx; `reach` is the kernel's
+    /// support radius.
+    pub fn new(
+        params: EntrappedAir,
+        region: [f64; 4],
+        opening: Opening,
+        dx: f64,
+        reach: f64,
+    ) -> Self {
         let min_area = params.min_area.unwrap_or(16.0 * dx * dx);
         let map = AirMap::empty(region, dx);
         Self {
@@ -163,6 +172,7 @@ impl TrappedAir {
             opening,
             cell: dx,
             min_area,
+            reach,
             map,
             a0: Vec::new(),
             edge: Vec::new(),
@@ -172,15 +182,8 @@ impl TrappedAir {
         }
     }
 
-    pub fn save(&self) -> TrappedAirState {
-        TrappedAirState {
-            labels: self.map.labels.clone(),
-            a0: self.a0.clone(),
-        }
-    }
-
     /// Takes up a saved map; [`TrappedAir::measure`] then gives the pressures.
-    pub fn restore(&mut self, s: TrappedAirState, reach: f64) -> Result<(), String> {
+    pub fn restore(&mut self, s: TrappedAirState) -> Result<(), String> {
         let cells = self.map.nx * self.map.ny;
         let cavities = s.labels.iter().filter(|&&l| l < OPEN_AIR).max();
         let count = cavities.map_or(0, |&l| l as usize + 1);
@@ -195,7 +198,8 @@ impl TrappedAir {
         self.map.labels = s.labels;
         self.map.cavities = s.a0.len();
         self.a0 = s.a0;
-        self.derive(reach);
+        self.edges();
+        self.near();
         Ok(())
     }
 
@@ -223,10 +227,7 @@ impl TrappedAir {
     /// pictures shade.
     pub fn runs(&self) -> Vec<[f64; 4]> {
         let map = &self.map;
-        let with_air = |k: usize| {
-            let l = map.labels[k];
-            l < OPEN_AIR && !self.a0[l as usize].is_nan()
-        };
+        let with_air = |k: usize| self.holds_air(map.labels[k]);
         let mut runs = Vec::new();
         for j in 0..map.ny {
             let mut i = 0;
@@ -247,10 +248,15 @@ impl TrappedAir {
         runs
     }
 
+    /// Whether a cell with this label lies in a cavity that holds air.
+    fn holds_air(&self, label: u32) -> bool {
+        label < OPEN_AIR && !self.a0[label as usize].is_nan()
+    }
+
     /// The pressure of the trapped air at x, if x lies in a cavity with air.
     pub fn pressure_at(&self, x: DVec2) -> Option<f64> {
         let l = self.map.labels[self.map.cell_of(x)?];
-        (l < OPEN_AIR && !self.a0[l as usize].is_nan()).then(|| self.pressure[l as usize])
+        self.holds_air(l).then(|| self.pressure[l as usize])
     }
 
     /// The elastic energy of all the trapped air [J per metre of depth].
@@ -345,14 +351,8 @@ impl TrappedAir {
             };
         }
         self.a0 = a0;
-        self.near(spread.support2.sqrt());
+        self.near();
         self.set_areas(area);
-    }
-
-    /// From the map: the cells each cavity's area is measured over, and the cells near air.
-    fn derive(&mut self, reach: f64) {
-        self.edges();
-        self.near(reach);
     }
 
     /// The cells over which each cavity's area is measured: its own and the water beside them.
@@ -381,13 +381,12 @@ impl TrappedAir {
 
     /// The cells within a support and a cell of a cavity with air: a particle moves less than
     /// a cell between two maps.
-    fn near(&mut self, reach: f64) {
+    fn near(&mut self) {
         let map = &self.map;
         let mut near = vec![false; map.nx * map.ny];
-        let r = reach + map.cell.max_element();
+        let r = self.reach + map.cell.max_element();
         for k in 0..map.nx * map.ny {
-            let l = map.labels[k];
-            if l < OPEN_AIR && !self.a0[l as usize].is_nan() {
+            if self.holds_air(map.labels[k]) {
                 if let Some((is, js)) = map.cells_near(map.centre(k), r) {
                     for j in js {
                         for i in is.clone() {
@@ -454,8 +453,7 @@ impl TrappedAir {
     fn push<K: Kernel>(&self, spread: &Spread<K>, nb: &Neighbourhood, acc: &mut [DVec2]) {
         let map = &self.map;
         let (f, w) = (spread.fluid, spread.walls);
-        let support2 = spread.support2;
-        let reach = support2.sqrt();
+        let (support2, reach) = (spread.support2, self.reach);
         let kernel = spread.kernel;
         acc.par_iter_mut().enumerate().for_each(|(i, a)| {
             let x = f.pos[i];
