@@ -154,10 +154,11 @@ fn dam_break_obstacle_with_entrapped_air_to_1_5s() {
 }
 
 fn with_air_particles(t: String) -> String {
-    // Air particles over the column up to a lid at twice its height: the impact on the right
-    // wall, the run-up and the plunging wave push the air around at several m/s, and the air's
+    // Air particles over the column up to a lid at 0.6 m, about twice its height (the default,
+    // the tank's top at 1.2 m, would double the air): the impact on the right wall, the run-up
+    // that hits the lid and the plunging wave push the air around at several m/s, and the air's
     // sound speed (343 m/s) sets the step.
-    t.replace("[health]", "[effects.air]\n\n[health]")
+    t.replace("[health]", "[effects.air]\nheight = 0.6\n\n[health]")
 }
 
 #[test]

@@ -685,7 +685,7 @@ fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
 /// and walls that stand still (their lists are built once per rebuild, without plates).
 fn validate_air(s: &CaseFile, air: &crate::sph::effects::Air) -> Result<(), Invalid> {
     let top = s.fluid_blocks.iter().map(|b| b.y[1]).fold(0.0, f64::max);
-    let lid = air.lid(s.tank.height, s.tank.roof, top);
+    let lid = air.lid(s.tank.height);
     if !(lid > top && lid <= s.tank.height) {
         return Err(invalid(
             "effects.air.height",

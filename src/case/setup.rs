@@ -64,13 +64,8 @@ impl Case {
 
     /// Where the lid closing the air particles in lies [m] (None without the `air` effect).
     pub fn air_lid(&self) -> Option<f64> {
-        let t = &self.spec.tank;
-        let depth = self.water_depth();
-        self.spec
-            .effects
-            .air
-            .as_ref()
-            .map(|a| a.lid(t.height, t.roof, depth))
+        let height = self.spec.tank.height;
+        self.spec.effects.air.as_ref().map(|a| a.lid(height))
     }
 
     /// The tank's horizontal motion X(t), if the case declares one.
@@ -227,7 +222,7 @@ impl Case {
         }
         // Air particles are closed in by a lid (the roof, where it is the lid).
         if let Some(air) = &s.effects.air {
-            let lid = air.lid(h, s.tank.roof, self.water_depth());
+            let lid = air.lid(h);
             if !(s.tank.roof && lid == h) {
                 // Below the top of the side walls the lid spans the tank; at their top it also
                 // covers the walls' corners, as a roof's side walls do.

@@ -6,7 +6,7 @@
 
 use super::{DensityEffect, DensityTerm, Effect, EffectInfo, Invalid, MomentumEffect, MomentumTerm};
 use super::{EffectsSpec, Pair, Tait, TermContext, positive};
-use crate::sph::effects::artificial_viscosity::Monaghan;
+use crate::sph::effects::artificial_viscosity::{ArtificialViscosity, Monaghan};
 use crate::sph::effects::density_diffusion::DeltaSph;
 use crate::sph::kernel::{AnyKernel, Kernel};
 use crate::sph::memory::vec_bytes;
@@ -44,14 +44,25 @@ pub struct Air {
     /// it is sucked below that. The two-phase pressure term needs P > 0 (pairs at negative
     /// pressure attract, and the phases mix), but p_b also acts on every mismatch of particle
     /// volumes across the interface: in the still-water tank with air (c0 = 10.85 m/s) the
-    /// water creeps into compression at p_b = 14 kPa (+20% at the floor in 0.1 s), and holds at
-    /// 1 and 3 kPa.
+    /// water creeps into compression at p_b = 14 kPa (+20% at the floor in 0.1 s), holds at
+    /// 1 and 3 kPa and at ρ g H (1209 Pa at 1 s, 1211 without air), and creeps again below
+    /// (1239 Pa at 0.1 ρ g H). It also drags on the interface: the dam break's front at
+    /// t = 0.2 s (L/30) lags the run without air by 0.10 L at ρ g H, 0.05 L at 1 kPa and 0.02 L
+    /// at 300 Pa (the data's band is 0.20 L wide there); the air's viscosity changes it by
+    /// 0.01 L (α from 0 to the water's).
     #[serde(default)]
     pub background_pressure: Option<f64>,
-    /// The height of the lid that closes the air in [m]. Default: a roofed tank's roof; an open
-    /// tank's top or twice its deepest water, whichever is lower (the part pictures show).
+    /// The height of the lid that closes the air in [m]. Default: the tank's top (its roof, if
+    /// it has one), so that the air fills the tank and the run-up meets air, not a lid: in the
+    /// single-phase dam break at L/30 the jet up the right wall reaches 1.2 m, 4 times the
+    /// column. A lower lid costs fewer air particles (their count is the area under it).
     #[serde(default)]
     pub height: Option<f64>,
+    /// Monaghan's α within the air. Default: the water's `artificial_viscosity` α. The viscosity
+    /// scales with the sound speed (ν ≈ α h c/8), so at the same α the air's is c_a/c0 times
+    /// the water's.
+    #[serde(default)]
+    pub alpha: Option<f64>,
 }
 
 fn default_density() -> f64 {
@@ -68,15 +79,9 @@ impl Air {
         self.background_pressure.unwrap_or(water_weight)
     }
 
-    /// Where the lid is, in a tank of height `tank_height` (`roof`: closed by one) holding
-    /// water up to `water_depth`.
-    pub fn lid(&self, tank_height: f64, roof: bool, water_depth: f64) -> f64 {
-        let open = if roof {
-            tank_height
-        } else {
-            tank_height.min(2.0 * water_depth)
-        };
-        self.height.unwrap_or(open)
+    /// Where the lid is, in a tank of height `tank_height`.
+    pub fn lid(&self, tank_height: f64) -> f64 {
+        self.height.unwrap_or(tank_height)
     }
 
     /// The air's equation of state.
@@ -110,6 +115,9 @@ impl Effect for Air {
         if let Some(h) = self.height {
             positive("height", h)?;
         }
+        if let Some(a) = self.alpha {
+            super::non_negative("alpha", a)?;
+        }
         Ok(())
     }
 
@@ -118,8 +126,12 @@ impl Effect for Air {
             Some(p) => format!("{p} Pa"),
             None => "ρ g H".into(),
         };
+        let alpha = match self.alpha {
+            Some(a) => format!(", α = {a}"),
+            None => String::new(),
+        };
         format!(
-            "ρ_a = {} kg/m³, c_a = {} m/s, p_b = {pb}",
+            "ρ_a = {} kg/m³, c_a = {} m/s, p_b = {pb}{alpha}",
             self.density, self.sound_speed
         )
     }
@@ -284,7 +296,11 @@ impl AirPhase {
             kernel: s.kernel,
             support2: s.support * s.support,
             wall_volume_per_mass: 1.0 / s.water_eos.rho0,
-            viscosity: s.effects.artificial_viscosity.as_ref().map(|a| a.term(&ctx)),
+            viscosity: match (s.params.alpha, &s.effects.artificial_viscosity) {
+                (Some(alpha), _) if alpha > 0.0 => Some(ArtificialViscosity { alpha }.term(&ctx)),
+                (None, Some(water)) => Some(water.term(&ctx)),
+                _ => None,
+            },
             diffusion: s.effects.density_diffusion.as_ref().map(|d| d.term(&ctx)),
             nb: Neighbourhood::new(s.support, s.skin),
             near: NeighbourLists::default(),
@@ -449,6 +465,11 @@ impl AirPhase {
 
     /// The largest stable step the air allows: the acoustic limit with c_a, and the force limit
     /// with its accelerations (Monaghan 1992 §10, as for the water).
+    /// Each air particle's gauge pressure p = c_a² (ρ − ρ_a) [Pa], without p_b, as the water's.
+    pub fn gauge_pressures(&self) -> Vec<f64> {
+        self.gas.rho.iter().map(|&r| self.gas_eos.pressure(r)).collect()
+    }
+
     pub fn dt_limit(&self, cfl: f64, h: f64) -> f64 {
         let acoustic = cfl * h / (self.params.sound_speed + self.max_speed);
         let force = 0.25 * (h / self.max_acc2.sqrt().max(1e-300)).sqrt();
