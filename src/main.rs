@@ -57,7 +57,8 @@ enum Command {
         #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
         frames_every: Option<f64>,
         /// Also write the fluid particles every SECONDS as VTK files OUT/vtk/*.vtp, indexed by
-        /// OUT/particles.pvd (open that in ParaView); the walls go to OUT/vtk/walls.vtp.
+        /// OUT/particles.pvd (open that in ParaView); the walls go to OUT/vtk/walls.vtp, and the
+        /// air particles (`air`) to OUT/vtk/air_*.vtp, indexed by OUT/air.pvd.
         #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
         vtk_every: Option<f64>,
         /// Field that colours the frames of --frames-every: speed, pressure or density.
@@ -219,8 +220,10 @@ enum Command {
                       and pistons in m/s; instant removes them), or an effect the case may run \
                       without (see src/sph/effects/): density_diffusion=on,off, \
                       artificial_viscosity=on,off, laminar_viscosity=on,off, \
-                      entrapped_air=off,on (on adds an effect the case does not declare, where \
-                      its parameters all have defaults).\n\n\
+                      entrapped_air=off,on, air=off,on (on adds an effect the case does not \
+                      declare, where its parameters all have defaults); air_model=none,\
+                      entrapped_air,air runs the three ways to model the air (none, bubbles \
+                      without particles, air particles) for what each buys and costs.\n\n\
                       Examples:\n  sphlab study cases/dam_break.toml\n  \
                       sphlab study dam_break --dx-list 0.0073,0.00365 --until 0.3\n  \
                       sphlab study dam_break --vary kernel=cubic_spline,wendland_c2"

@@ -419,6 +419,32 @@ fn vtp_parses_back_with_the_same_particles() {
 }
 
 #[test]
+fn air_vtp_carries_the_air_particles_at_gauge_pressure() {
+    let case = case("diving_bell_air", 0.01);
+    let mut sim = case.build();
+    let _ = sim.advance_to(0.01, |_| ControlFlow::Continue(()));
+    let air = sim.air_phase().expect("the bell has air particles");
+    let xml = vtk::air_vtp(sim.t, air);
+    let n = air.gas.pos.len();
+    assert!(n > 50);
+    assert_eq!(attribute(&xml, "NumberOfPoints"), n.to_string());
+    let pos = data_array(&xml, "position");
+    assert_eq!(pos.len(), 3 * n);
+    for i in 0..n {
+        assert_eq!(
+            [pos[3 * i], pos[3 * i + 1]],
+            [air.gas.pos[i].x, air.gas.pos[i].y]
+        );
+    }
+    assert_eq!(data_array(&xml, "density"), air.gas.rho);
+    // Gauge pressure, as the water's: p = c_a² (ρ − ρ_a), without the background pressure.
+    let p = data_array(&xml, "pressure");
+    for (p, rho) in p.iter().zip(&air.gas.rho) {
+        assert_eq!(*p, 343.0 * 343.0 * (rho - 1.2));
+    }
+}
+
+#[test]
 fn observed_runs_land_on_the_requested_times() {
     let case = case("still_water", 0.02);
     let mut seen = Vec::new();

@@ -1,7 +1,8 @@
 //! Particle files for ParaView: one VTK XML PolyData file (`.vtp`, ASCII) per instant with the
 //! fluid particles as vertices carrying velocity, pressure and density, and a `.pvd` collection
 //! that indexes them by time, and the wall particles that stand still once in `walls.vtp` (those
-//! of moving bodies per instant, indexed by `bodies.pvd`). Values are written
+//! of moving bodies per instant, indexed by `bodies.pvd`; the air particles per instant,
+//! indexed by `air.pvd`). Values are written
 //! with round-trip precision.
 
 use crate::snapshot::{Scene, Snapshot};
@@ -18,6 +19,21 @@ pub fn vtp(snap: &Snapshot) -> String {
             ("velocity", 3, &vel),
             ("pressure", 1, &snap.pressure),
             ("density", 1, &snap.density),
+        ],
+    )
+}
+
+/// The `.vtp` text of the air particles (`air`) at time t: velocity, gauge pressure, density.
+pub fn air_vtp(t: f64, air: &crate::sph::effects::air::AirPhase) -> String {
+    let gas = &air.gas;
+    let vel: Vec<f64> = gas.vel.iter().flat_map(|v| [v.x, v.y, 0.0]).collect();
+    points_vtp(
+        Some(t),
+        &gas.pos,
+        &[
+            ("velocity", 3, &vel),
+            ("pressure", 1, &air.gauge_pressures()),
+            ("density", 1, &gas.rho),
         ],
     )
 }

@@ -103,6 +103,8 @@ pub struct FrameWriter {
     pvd: Vec<(f64, String)>,
     /// The same for the moving bodies' wall particles (empty if nothing moves).
     bodies_pvd: Vec<(f64, String)>,
+    /// The same for the air particles (empty without `air`).
+    air_pvd: Vec<(f64, String)>,
     written: usize,
     /// Time spent drawing and writing, to report what the files cost the run.
     busy: Duration,
@@ -128,6 +130,7 @@ impl FrameWriter {
             scene: None,
             pvd: Vec::new(),
             bodies_pvd: Vec::new(),
+            air_pvd: Vec::new(),
             written: 0,
             busy: Duration::ZERO,
         })
@@ -187,6 +190,16 @@ impl FrameWriter {
                 self.bodies_pvd.push((sim.t, bodies));
                 let index = self.out.join("bodies.pvd");
                 write_atomic(&index, vtk::pvd(&self.bodies_pvd).as_bytes())
+                    .map_err(|e| format!("cannot write {}: {e}", index.display()))?;
+            }
+            if let Some(air) = sim.air_phase() {
+                let file = format!("vtk/air_{:05}.vtp", self.pvd.len());
+                let path = self.out.join(&file);
+                write_atomic(&path, vtk::air_vtp(sim.t, air).as_bytes())
+                    .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+                self.air_pvd.push((sim.t, file));
+                let index = self.out.join("air.pvd");
+                write_atomic(&index, vtk::pvd(&self.air_pvd).as_bytes())
                     .map_err(|e| format!("cannot write {}: {e}", index.display()))?;
             }
             self.pvd.push((sim.t, name));

@@ -44,8 +44,14 @@ pub enum Knob {
     SoundSpeed,
     /// The speed of the moving bodies (a gate's lift speed), or `instant`: no such body at all.
     BodySpeed,
+    /// How the air is modelled: `none`, `entrapped_air` (bubbles without particles) or `air`
+    /// (air particles): the three rungs of what air costs.
+    AirModel,
     Effect(&'static EffectInfo),
 }
+
+/// The effects that model the air, cheapest first; a case declares at most one.
+const AIR_MODELS: [&str; 2] = ["entrapped_air", "air"];
 
 impl Knob {
     /// Every knob: the numerical ones, then the switchable effects of the registry.
@@ -56,6 +62,7 @@ impl Knob {
             Knob::Cfl,
             Knob::SoundSpeed,
             Knob::BodySpeed,
+            Knob::AirModel,
         ];
         knobs.extend(
             effects::REGISTRY
@@ -73,6 +80,7 @@ impl Knob {
             Knob::Cfl => "cfl",
             Knob::SoundSpeed => "sound_speed_factor",
             Knob::BodySpeed => "body_speed",
+            Knob::AirModel => "air_model",
             Knob::Effect(e) => e.name,
         }
     }
@@ -143,6 +151,7 @@ impl Knob {
             Knob::BodySpeed => {
                 body_speed(case, value).map_err(|e| format!("--vary {name}: {e}"))?
             }
+            Knob::AirModel => air_model(case, value).map_err(|e| format!("--vary {name}: {e}"))?,
             Knob::Effect(e) => {
                 let declared = spec.effects.is_declared(e.name);
                 match value {
@@ -177,6 +186,38 @@ impl Knob {
         };
         Ok((varied, label, edit))
     }
+}
+
+/// The case with its air modelled by `value` (`none` or one of [`AIR_MODELS`]): the other air
+/// effect removed, the chosen one added with its defaults unless the case declares it already
+/// (then with the case's parameters).
+fn air_model(case: &Case, value: &str) -> Result<(Case, String, bool), String> {
+    if value != "none" && !AIR_MODELS.contains(&value) {
+        return Err(format!(
+            "unknown air model {value:?}: choose none, {}",
+            AIR_MODELS.join(", ")
+        ));
+    }
+    let declared = |m: &str| case.spec.effects.is_declared(m);
+    let mut label = format!("air_model = {value}");
+    if (value == "none" && !AIR_MODELS.iter().any(|m| declared(m))) || declared(value) {
+        return Ok((case.clone(), label, true));
+    }
+    let mut varied = case.clone();
+    for m in AIR_MODELS.iter().filter(|m| declared(m)) {
+        varied = varied.without_effect(m).map_err(|e| e.to_string())?;
+    }
+    if value != "none" {
+        varied = varied.with_default_effect(value).map_err(|e| {
+            format!(
+                "{value} cannot be added to {}: {}",
+                case.path.display(),
+                e.message
+            )
+        })?;
+        label.push_str(" (added with its defaults)");
+    }
+    Ok((varied, label, false))
 }
 
 /// The case with every moving body's speed (that of a constant-velocity law, the top speed of a
@@ -784,6 +825,37 @@ mod tests {
         let plain = case.without_effect("density_diffusion").unwrap();
         let on: Vary = "density_diffusion=on".parse().unwrap();
         assert!(Plan::vary(&plain, &on, None, None).is_err());
+    }
+
+    #[test]
+    fn air_model_keeps_at_most_one_air_effect() {
+        let case = dam_break();
+        let p = Plan::vary(
+            &case,
+            &"air_model=none,entrapped_air,air".parse().unwrap(),
+            Some(0.01),
+            Some(0.1),
+        )
+        .unwrap();
+        let models: Vec<(bool, bool)> = p
+            .runs
+            .iter()
+            .map(|r| {
+                let e = &r.case.spec.effects;
+                (e.entrapped_air.is_some(), e.air.is_some())
+            })
+            .collect();
+        assert_eq!(models, [(false, false), (true, false), (false, true)]);
+        assert_eq!(p.runs[0].edit, "", "the dam break declares no air");
+        // A case that declares one of them: the other replaces it, and its own stays as it is.
+        let bell = Case::load(Path::new("cases/diving_bell.toml")).unwrap();
+        let v = "air_model=entrapped_air,air".parse().unwrap();
+        let p = Plan::vary(&bell, &v, None, Some(0.1)).unwrap();
+        assert_eq!(p.runs[0].edit, "");
+        let e = &p.runs[1].case.spec.effects;
+        assert!(e.entrapped_air.is_none() && e.air.is_some());
+        let e = Plan::vary(&case, &"air_model=vof".parse().unwrap(), None, None).unwrap_err();
+        assert!(e.contains("choose none, entrapped_air, air"), "{e}");
     }
 
     #[test]
