@@ -20,6 +20,9 @@ pub struct RunSummary {
     /// Air particles (the `air` effect; 0 without).
     #[serde(default)]
     pub air_particles: usize,
+    /// The air's sound speed c_a [m/s] (with `air`), which then sets the time step.
+    #[serde(default)]
+    pub air_sound_speed: Option<f64>,
     pub wall_particles: usize,
     pub steps: u64,
     /// Neighbour-list rebuilds (see src/sph/neighbours.rs), the one at set-up included.

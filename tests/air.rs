@@ -103,3 +103,28 @@ fn a_bell_of_air_particles_carries_the_water_above_it() {
         "the cup's air {p_cup:.0} Pa, the air above {p_top:.0} Pa, the water column {column:.0} Pa"
     );
 }
+
+#[test]
+fn the_cost_model_counts_the_air_particles_and_their_sound_speed() {
+    // A study's progress bar and a cluster job's time limit come from these estimates; with
+    // air they are dominated by the air's particles and its sound speed.
+    use sphlab::study::Plan;
+    let case = edited("dam_break", |t| {
+        t.replace("[health]", "[effects.air]\n\n[health]")
+    })
+    .with_dx(0.0073)
+    .unwrap();
+    let sim = case.build();
+    let air = sim.air_phase().unwrap().gas.len();
+    let built = (sim.fluid.len() + air + sim.walls.len()) as f64;
+    let estimate = Plan::estimated_particles(&case);
+    // The areas leave out the water's lattice offsets at the walls and the obstacles' corners:
+    // 5% covers that (measured 1.6%), and the air alone is 15 times the water here.
+    assert!(
+        (estimate / built - 1.0).abs() < 0.05,
+        "estimated {estimate:.0} particles, built {built}"
+    );
+    assert!(air > 10 * sim.fluid.len(), "{air} air particles");
+    let steps = Plan::estimated_steps(&case, 1.0);
+    assert_eq!(steps, 343.0 / (case.spec.time.cfl * case.h()));
+}

@@ -241,6 +241,18 @@ impl Case {
         self.spec.fluid.sound_speed_factor * self.spec.fluid.max_speed
     }
 
+    /// The fastest sound speed of the run, which sets its acoustic time step: the water's c0,
+    /// or the air's with air particles.
+    pub fn fastest_sound_speed(&self) -> f64 {
+        let air = self
+            .spec
+            .effects
+            .air
+            .as_ref()
+            .map_or(0.0, |a| a.sound_speed);
+        self.c0().max(air)
+    }
+
     /// The declared effects, in the order of the registry.
     pub fn effects(&self) -> Vec<&'static EffectInfo> {
         self.spec.effects.declared()

@@ -52,10 +52,17 @@ impl CaseFile {
             .sum()
     }
 
-    /// About how many particles, fluid and tank walls, a run at spacing `dx` makes.
+    /// About how many particles, fluid (air particles included) and tank walls, a run at
+    /// spacing `dx` makes.
     pub fn estimated_particles(&self, dx: f64, wall_layers: usize) -> f64 {
-        let walls = 2.0 * (self.tank.width + self.tank.height) * wall_layers as f64 * dx;
-        (self.fluid_area() + walls) / (dx * dx)
+        let layer = wall_layers as f64 * dx;
+        let walls = 2.0 * (self.tank.width + self.tank.height) * layer;
+        // The air fills what the water leaves under its lid, which is a wall too.
+        let air = self.effects.air.as_ref().map_or(0.0, |a| {
+            let under_lid = self.tank.width * a.lid(self.tank.height);
+            (under_lid - self.fluid_area()).max(0.0) + self.tank.width * layer
+        });
+        (self.fluid_area() + walls + air) / (dx * dx)
     }
 }
 

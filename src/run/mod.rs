@@ -357,6 +357,7 @@ impl Session {
             kernel: format!("{:?}", case.spec.resolution.kernel),
             fluid_particles: sim.fluid.len(),
             air_particles: sim.air_phase().map_or(0, |a| a.gas.len()),
+            air_sound_speed: case.spec.effects.air.as_ref().map(|a| a.sound_speed),
             wall_particles: sim.walls.len(),
             steps: sim.steps,
             neighbour_rebuilds: sim.neighbourhood().rebuilds(),

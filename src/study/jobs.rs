@@ -146,8 +146,10 @@ fn measured_rate(case: &Case, cache: Option<&Path>) -> Option<(f64, usize)> {
         };
         // Per particle and *estimated* step ([`Plan::estimated_steps`]), the model the limits
         // are computed with, so that the steps it misses are in the rate.
-        let steps = s.sim_seconds * s.c0 / (case.spec.time.cfl * s.h);
-        let particle_steps = (s.fluid_particles + s.wall_particles) as f64 * steps;
+        let c = s.air_sound_speed.map_or(s.c0, |c_a| c_a.max(s.c0));
+        let steps = s.sim_seconds * c / (case.spec.time.cfl * s.h);
+        let particles = s.fluid_particles + s.air_particles + s.wall_particles;
+        let particle_steps = particles as f64 * steps;
         if particle_steps > 0.0 && s.wall_seconds > 0.0 {
             rates.push(s.wall_seconds * s.threads.max(1) as f64 / particle_steps);
         }

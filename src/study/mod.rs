@@ -496,15 +496,15 @@ impl Plan {
             * case.spec.resolution.h_over_dx.powi(2)
     }
 
-    /// Fluid and wall particles of a run, from the case's areas.
+    /// Fluid (air included) and wall particles of a run, from the case's areas.
     pub fn estimated_particles(case: &Case) -> f64 {
         case.spec.estimated_particles(case.dx(), case.wall_layers())
     }
 
-    /// Time steps to `until` at the acoustic limit dt = cfl·h/c0 (fewer than a run takes: the
-    /// flow's speed and the force and viscous limits shorten steps).
+    /// Time steps to `until` at the acoustic limit dt = cfl·h/c, c the fastest sound speed
+    /// (fewer than a run takes: the flow's speed and the force and viscous limits shorten steps).
     pub fn estimated_steps(case: &Case, until: f64) -> f64 {
-        until * case.c0() / (case.spec.time.cfl * case.h())
+        until * case.fastest_sound_speed() / (case.spec.time.cfl * case.h())
     }
 }
 
