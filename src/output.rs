@@ -46,6 +46,7 @@ pub struct RunSummary {
     pub mass_end: f64,
     /// Fluid particles outside the tank or inside an obstacle at the end.
     pub particles_outside: usize,
+    /// (Water + air particles) × steps / wall-clock seconds.
     pub particle_steps_per_second: f64,
     /// The run was stopped before `until` by a signal; the files hold what was done.
     pub interrupted: bool,

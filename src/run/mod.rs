@@ -378,7 +378,12 @@ impl Session {
             mass_start: self.mass_start,
             mass_end: sim.fluid.mass * sim.fluid.len() as f64,
             particles_outside,
-            particle_steps_per_second: sim.fluid.len() as f64 * sim.steps as f64 / wall_seconds,
+            // Water and air particles: both are stepped and both cost pair sums.
+            particle_steps_per_second: (sim.fluid.len()
+                + sim.air_phase().map_or(0, |a| a.gas.len()))
+                as f64
+                * sim.steps as f64
+                / wall_seconds,
             interrupted: *stop == Stop::Interrupted,
             signal: (*stop == Stop::Interrupted)
                 .then(interrupt::received)

@@ -1001,7 +1001,8 @@ impl Analysis<'_> {
         writeln!(md, "## How the numbers are measured\n").unwrap();
         writeln!(
             md,
-            "- *particle-steps/s*: fluid particles × steps / wall-clock seconds (setup included)."
+            "- *particle-steps/s*: fluid particles (water and air) × steps / wall-clock seconds \
+             (setup included)."
         )
         .unwrap();
         for target in &self.targets {
