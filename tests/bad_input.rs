@@ -112,6 +112,35 @@ fn obstacle_overlapping_the_fluid_is_rejected() {
 }
 
 #[test]
+fn load_peak_takes_one_window_or_a_list_of_increasing_windows() {
+    let with = |tag: &str, peaks: &str| {
+        edited_case(tag, |t| {
+            t.replace(
+                "bubble_at = 0.8",
+                &format!("bubble_at = 0.8\nload_peak = {peaks}"),
+            )
+        })
+    };
+    let p = with("peak_shape", "[[1.0, 2.0], 3.0]");
+    assert_rejected(
+        &p,
+        "study.load_peak",
+        "a window [T0, T1] or a list of windows",
+    );
+    let p = with("peak_order", "[[1.0, 2.0], [4.0, 3.0]]");
+    assert_rejected(
+        &p,
+        "study.load_peak",
+        "[4, 3] is not a window [T0, T1] with T0 < T1",
+    );
+    for good in ["[1.0, 2.0]", "[[1.0, 2.0], [3.0, 4.0]]"] {
+        let p = with("peak_good", good);
+        let (code, stderr) = sphlab(&["run", p.to_str().unwrap(), "--until", "0.001"]);
+        assert_eq!(code, 0, "load_peak = {good}: {stderr}");
+    }
+}
+
+#[test]
 fn missing_file_is_a_clear_error() {
     let (code, stderr) = sphlab(&["run", "cases/no_such_case.toml"]);
     assert_eq!(code, 2);

@@ -785,13 +785,13 @@ fn validate_study(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
             format!("{level} is not a number"),
         ));
     }
-    if let Some([a, b]) = study.load_peak
-        && !(a.is_finite() && b.is_finite() && a < b)
-    {
-        return Err(invalid(
-            "study.load_peak",
-            format!("[{a}, {b}] is not a window [T0, T1] with T0 < T1"),
-        ));
+    for &[a, b] in &study.load_peak.0 {
+        if !(a.is_finite() && b.is_finite() && a < b) {
+            return Err(invalid(
+                "study.load_peak",
+                format!("[{a}, {b}] is not a window [T0, T1] with T0 < T1"),
+            ));
+        }
     }
     Ok(())
 }

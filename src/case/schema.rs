@@ -83,12 +83,38 @@ pub struct StudySpec {
     /// Loads: the level (in the pressure data's units, e.g. ρgH) whose first crossing by each
     /// pressure probe with data the study reports, against the data's.
     pub load_rise: Option<f64>,
-    /// Loads: the window [T0, T1] (in the data's time units) whose peak each pressure probe
-    /// with data reports, against the data's.
-    pub load_peak: Option<[f64; 2]>,
+    /// Loads: the window [T0, T1] (in the data's time units), or a list of windows, whose peak
+    /// each pressure probe with data reports, against the data's.
+    #[serde(default)]
+    pub load_peak: PeakWindows,
     /// Entrapped air: the time [s] at which each bubble probe's area is reported against
     /// resolution (the seed paper's Fig. 9 is at t = 0.8 s); the largest area is always reported.
     pub bubble_at: Option<f64>,
+}
+
+/// `load_peak`: one window `[T0, T1]` or a list `[[T0, T1], ...]` (an impact's first peak and
+/// the breaking wave's return are two).
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(from = "WindowsInFile")]
+pub struct PeakWindows(pub Vec<[f64; 2]>);
+
+#[derive(Deserialize)]
+#[serde(
+    untagged,
+    expecting = "a window [T0, T1] or a list of windows [[T0, T1], ...]"
+)]
+enum WindowsInFile {
+    One([f64; 2]),
+    Many(Vec<[f64; 2]>),
+}
+
+impl From<WindowsInFile> for PeakWindows {
+    fn from(w: WindowsInFile) -> Self {
+        match w {
+            WindowsInFile::One(w) => Self(vec![w]),
+            WindowsInFile::Many(ws) => Self(ws),
+        }
+    }
 }
 
 /// Limits of the run-time health checks; a run that leaves them stops with a message.

@@ -68,8 +68,8 @@ pub struct Target {
     pub smaller: &'static str,
     /// Loads (pressure probes with data): the level whose first crossing is reported.
     pub rise_level: Option<f64>,
-    /// Loads: the window whose peak is reported.
-    pub peak_window: Option<(f64, f64)>,
+    /// Loads: the windows whose peaks are reported.
+    pub peak_windows: Vec<(f64, f64)>,
 }
 
 /// What the case's probes are compared with: each probe that has experimental data; else, in a
@@ -149,12 +149,13 @@ pub fn targets(case: &Case, until: f64) -> Vec<Target> {
                 .as_ref()
                 .and_then(|st| st.load_rise)
                 .filter(|_| p.kind == ProbeKind::Pressure),
-            peak_window: s
+            peak_windows: s
                 .study
                 .as_ref()
-                .and_then(|st| st.load_peak)
                 .filter(|_| p.kind == ProbeKind::Pressure)
-                .map(|[a, b]| (a, b)),
+                .map_or(Vec::new(), |st| {
+                    st.load_peak.0.iter().map(|&[a, b]| (a, b)).collect()
+                }),
         });
     }
     if !out.is_empty() {
@@ -183,7 +184,7 @@ pub fn targets(case: &Case, until: f64) -> Vec<Target> {
                 larger: "above",
                 smaller: "below",
                 rise_level: None,
-                peak_window: None,
+                peak_windows: Vec::new(),
             });
         }
     }
@@ -203,7 +204,7 @@ pub fn targets(case: &Case, until: f64) -> Vec<Target> {
                 larger: "above",
                 smaller: "below",
                 rise_level: None,
-                peak_window: None,
+                peak_windows: Vec::new(),
             });
         }
     }
@@ -254,8 +255,8 @@ pub struct Errors {
     pub order: Option<f64>,
     /// Loads: when the probe first reaches the target's `rise_level`.
     pub rise: Option<f64>,
-    /// Loads: the (time, value) of its peak in the target's `peak_window`.
-    pub peak: Option<(f64, f64)>,
+    /// Loads: the (time, value) of its peak in each of the target's `peak_windows`.
+    pub peaks: Vec<Option<(f64, f64)>>,
 }
 
 impl Errors {
@@ -337,7 +338,11 @@ pub fn analyse<'a>(plan: &'a Plan, outcome: &'a Outcome) -> Analysis<'a> {
                         to_reference,
                         order: None,
                         rise: target.rise_level.and_then(|l| first_crossing(&sim, l)),
-                        peak: target.peak_window.and_then(|w| peak_in(&sim, w)),
+                        peaks: target
+                            .peak_windows
+                            .iter()
+                            .map(|&w| peak_in(&sim, w))
+                            .collect(),
                     }
                 })
                 .collect()
@@ -587,16 +592,23 @@ impl Analysis<'_> {
                     err(&|e| e.rise, 3),
                 );
             }
-            if let Some((a, b)) = target.peak_window {
+            // One window keeps the plain names; several are numbered in time order of the file.
+            let many = target.peak_windows.len() > 1;
+            for (k, &(a, b)) in target.peak_windows.iter().enumerate() {
+                let n = if many {
+                    (k + 1).to_string()
+                } else {
+                    String::new()
+                };
                 col(
-                    &format!("peak_{}", target.probe),
+                    &format!("peak{n}_{}", target.probe),
                     &format!("{} peak in T {a}-{b} [{q}]", target.probe),
-                    err(&|e| e.peak.map(|p| p.1), 3),
+                    err(&|e| e.peaks[k].map(|p| p.1), 3),
                 );
                 col(
-                    &format!("peak_time_{}", target.probe),
+                    &format!("peak{n}_time_{}", target.probe),
                     &format!("{} peak at (T)", target.probe),
-                    err(&|e| e.peak.map(|p| p.0), 3),
+                    err(&|e| e.peaks[k].map(|p| p.0), 3),
                 );
             }
             if target.theory_x.is_some() {
@@ -1060,7 +1072,7 @@ impl Analysis<'_> {
                 )
                 .unwrap();
             }
-            if let Some(w) = target.peak_window {
+            for &w in &target.peak_windows {
                 let measured = data
                     .and_then(|(label, d)| Some((label, peak_in(d, w)?)))
                     .map_or(String::new(), |(label, (t, p))| {
