@@ -14,6 +14,7 @@ use crate::probes::ProbeSeries;
 use crate::sph::effects::air::{AirPhaseState, AirPhaseView};
 use crate::sph::effects::entrapped_air::TrappedAirState;
 use crate::sph::neighbours::{NeighbourState, NeighbourView};
+use crate::sph::particles::{ParticleArrays, ParticleArraysView};
 use crate::sph::{DensityExtreme, RunStats, SolverState, SolverView};
 use glam::DVec2;
 use std::io::Write;
@@ -118,12 +119,7 @@ impl Checkpoint {
             case_data.push((r.str()?, r.str()?));
         }
         let dx = r.f64()?;
-        let pos = r.vec2s()?;
-        let vel = r.vec2s()?;
-        let rho = r.f64s()?;
-        let id = r.u32s()?;
-        let acc = r.vec2s()?;
-        let drho = r.f64s()?;
+        let fluid = r.particles()?;
         let (t, dt, max_speed) = (r.f64()?, r.f64()?, r.f64()?);
         let steps = r.u64()?;
         let (dt_min, dt_max, max_density_error, deviation) =
@@ -139,22 +135,11 @@ impl Checkpoint {
             0 => None,
             1 => {
                 let state = AirPhaseState {
-                    pos: r.vec2s()?,
-                    vel: r.vec2s()?,
-                    rho: r.f64s()?,
-                    id: r.u32s()?,
-                    acc: r.vec2s()?,
-                    drho: r.f64s()?,
+                    gas: r.particles()?,
                     neighbours: r.neighbours()?,
                     max_density_error: r.f64()?,
                 };
-                let n = state.pos.len();
-                let lengths = [state.vel.len(), state.rho.len(), state.id.len()];
-                if lengths
-                    .iter()
-                    .chain(&[state.acc.len(), state.drho.len()])
-                    .any(|&l| l != n)
-                {
+                if !state.gas.consistent() {
                     return Err(
                         "the checkpoint is inconsistent (air arrays of different lengths)".into(),
                     );
@@ -179,8 +164,7 @@ impl Checkpoint {
             values.push(r.f64s()?);
         }
         let (mass_start, max_energy_growth, wall_seconds) = (r.f64()?, r.f64()?, r.f64()?);
-        let lengths = [vel.len(), rho.len(), id.len(), acc.len(), drho.len()];
-        if lengths.iter().any(|&l| l != pos.len()) || r.at != body.len() {
+        if !fluid.consistent() || r.at != body.len() {
             return Err("the checkpoint is inconsistent (arrays of different lengths)".into());
         }
         Ok(Self {
@@ -189,12 +173,7 @@ impl Checkpoint {
             case_data,
             dx,
             solver: SolverState {
-                pos,
-                vel,
-                rho,
-                id,
-                acc,
-                drho,
+                fluid,
                 t,
                 dt,
                 steps,
@@ -287,12 +266,7 @@ impl CheckpointView<'_> {
         }
         w.f64(self.dx)?;
         let s = &self.solver;
-        w.vec2s(s.pos)?;
-        w.vec2s(s.vel)?;
-        w.f64s(s.rho)?;
-        w.u32s(s.id)?;
-        w.vec2s(s.acc)?;
-        w.f64s(s.drho)?;
+        w.particles(&s.fluid)?;
         for v in [s.t, s.dt, s.max_speed] {
             w.f64(v)?;
         }
@@ -384,13 +358,16 @@ impl<W: Write> Writer<'_, W> {
         self.u64(nb.rebuilds)?;
         self.f64(nb.built_at)
     }
+    fn particles(&mut self, p: &ParticleArraysView<'_>) -> std::io::Result<()> {
+        self.vec2s(p.pos)?;
+        self.vec2s(p.vel)?;
+        self.f64s(p.rho)?;
+        self.u32s(p.id)?;
+        self.vec2s(p.acc)?;
+        self.f64s(p.drho)
+    }
     fn air_phase(&mut self, a: &AirPhaseView<'_>) -> std::io::Result<()> {
-        self.vec2s(a.pos)?;
-        self.vec2s(a.vel)?;
-        self.f64s(a.rho)?;
-        self.u32s(a.id)?;
-        self.vec2s(a.acc)?;
-        self.f64s(a.drho)?;
+        self.particles(&a.gas)?;
         self.neighbours(&a.neighbours)?;
         self.f64(a.max_density_error)
     }
@@ -458,6 +435,16 @@ impl Reader<'_> {
             .map(|_| Ok(DVec2::new(self.f64()?, self.f64()?)))
             .collect()
     }
+    fn particles(&mut self) -> Result<ParticleArrays, String> {
+        Ok(ParticleArrays {
+            pos: self.vec2s()?,
+            vel: self.vec2s()?,
+            rho: self.f64s()?,
+            id: self.u32s()?,
+            acc: self.vec2s()?,
+            drho: self.f64s()?,
+        })
+    }
     fn neighbours(&mut self) -> Result<NeighbourState, String> {
         Ok(NeighbourState {
             grid_lo: DVec2::new(self.f64()?, self.f64()?),
@@ -482,12 +469,14 @@ mod tests {
             case_data: vec![("data/a.csv".into(), "# from a paper\nt,z\n0,1\n".into())],
             dx: 0.01,
             solver: SolverState {
-                pos: vec![DVec2::new(0.1, 0.2), DVec2::new(f64::MIN_POSITIVE, -0.0)],
-                vel: vec![DVec2::ZERO, DVec2::new(1.0, -1.0)],
-                rho: vec![1000.0, 1000.5],
-                id: vec![7, 3],
-                acc: vec![DVec2::new(0.0, -9.81); 2],
-                drho: vec![0.25, -0.125],
+                fluid: ParticleArrays {
+                    pos: vec![DVec2::new(0.1, 0.2), DVec2::new(f64::MIN_POSITIVE, -0.0)],
+                    vel: vec![DVec2::ZERO, DVec2::new(1.0, -1.0)],
+                    rho: vec![1000.0, 1000.5],
+                    id: vec![7, 3],
+                    acc: vec![DVec2::new(0.0, -9.81); 2],
+                    drho: vec![0.25, -0.125],
+                },
                 t: 0.1,
                 dt: 1e-4,
                 steps: 1000,
@@ -516,12 +505,14 @@ mod tests {
                     a0: vec![2.5e-3],
                 },
                 air_phase: Some(AirPhaseState {
-                    pos: vec![DVec2::new(0.1, 0.3)],
-                    vel: vec![DVec2::new(-0.5, 0.25)],
-                    rho: vec![1.2001],
-                    id: vec![7],
-                    acc: vec![DVec2::new(0.0, -9.81)],
-                    drho: vec![1e-3],
+                    gas: ParticleArrays {
+                        pos: vec![DVec2::new(0.1, 0.3)],
+                        vel: vec![DVec2::new(-0.5, 0.25)],
+                        rho: vec![1.2001],
+                        id: vec![7],
+                        acc: vec![DVec2::new(0.0, -9.81)],
+                        drho: vec![1e-3],
+                    },
                     neighbours: NeighbourState {
                         grid_lo: DVec2::new(-0.1, -0.1),
                         grid_hi: DVec2::new(0.5, 0.4),

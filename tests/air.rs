@@ -118,8 +118,8 @@ fn the_cost_model_counts_the_air_particles_and_their_sound_speed() {
     let air = sim.air_phase().unwrap().gas.len();
     let built = (sim.fluid.len() + air + sim.walls.len()) as f64;
     let estimate = Plan::estimated_particles(&case);
-    // The areas leave out the water's lattice offsets at the walls and the obstacles' corners:
-    // 5% covers that (measured 1.6%), and the air alone is 15 times the water here.
+    // The areas leave out the lattices' offsets at the walls and under the lid: 5% covers that
+    // (measured 1.6%), and the air alone is 15 times the water here.
     assert!(
         (estimate / built - 1.0).abs() < 0.05,
         "estimated {estimate:.0} particles, built {built}"

@@ -341,6 +341,7 @@ impl Session {
             .filter(|&&p| !domain.contains(p, sim.t))
             .count();
         let w = sim.stats.worst_density;
+        let air_particles = sim.air_phase().map_or(0, |a| a.gas.len());
         let wall_seconds = self.wall_seconds();
         // Whole ticks, subtracted before dividing, so that 23.16 s does not print as 23.159999...
         let cpu_seconds = self
@@ -356,7 +357,7 @@ impl Session {
             c0: case.c0(),
             kernel: format!("{:?}", case.spec.resolution.kernel),
             fluid_particles: sim.fluid.len(),
-            air_particles: sim.air_phase().map_or(0, |a| a.gas.len()),
+            air_particles,
             air_sound_speed: case.spec.effects.air.as_ref().map(|a| a.sound_speed),
             wall_particles: sim.walls.len(),
             steps: sim.steps,
@@ -379,10 +380,7 @@ impl Session {
             mass_end: sim.fluid.mass * sim.fluid.len() as f64,
             particles_outside,
             // Water and air particles: both are stepped and both cost pair sums.
-            particle_steps_per_second: (sim.fluid.len()
-                + sim.air_phase().map_or(0, |a| a.gas.len()))
-                as f64
-                * sim.steps as f64
+            particle_steps_per_second: (sim.fluid.len() + air_particles) as f64 * sim.steps as f64
                 / wall_seconds,
             interrupted: *stop == Stop::Interrupted,
             signal: (*stop == Stop::Interrupted)

@@ -23,7 +23,7 @@ use super::neighbours::{
     CellGrid, Extent, NeighbourState, NeighbourView, Neighbourhood, permute, permute_ids,
     permute_pair,
 };
-use super::particles::{Fluid, Rates, WallState, Walls};
+use super::particles::{Fluid, ParticleArrays, ParticleArraysView, Rates, WallState, Walls};
 use super::scheme::{self, DensitySums, Isa, Scheme};
 use super::timing::{Phase, PhaseTimes, StepClock};
 use glam::DVec2;
@@ -80,12 +80,8 @@ impl MemoryUse {
 /// grid, so that the next sort, and every sum after it, is the same as in an uninterrupted run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolverState {
-    pub pos: Vec<DVec2>,
-    pub vel: Vec<DVec2>,
-    pub rho: Vec<f64>,
-    pub id: Vec<u32>,
-    pub acc: Vec<DVec2>,
-    pub drho: Vec<f64>,
+    /// The water.
+    pub fluid: ParticleArrays,
     pub t: f64,
     pub dt: f64,
     pub steps: u64,
@@ -101,12 +97,7 @@ pub struct SolverState {
 /// [`SolverState`] borrowed, from a running simulation or a saved state: what a checkpoint writes.
 #[derive(Clone, Copy, Debug)]
 pub struct SolverView<'a> {
-    pub pos: &'a [DVec2],
-    pub vel: &'a [DVec2],
-    pub rho: &'a [f64],
-    pub id: &'a [u32],
-    pub acc: &'a [DVec2],
-    pub drho: &'a [f64],
+    pub fluid: ParticleArraysView<'a>,
     pub t: f64,
     pub dt: f64,
     pub steps: u64,
@@ -122,12 +113,7 @@ impl SolverView<'_> {
     /// An owned copy.
     pub fn to_state(&self) -> SolverState {
         SolverState {
-            pos: self.pos.to_vec(),
-            vel: self.vel.to_vec(),
-            rho: self.rho.to_vec(),
-            id: self.id.to_vec(),
-            acc: self.acc.to_vec(),
-            drho: self.drho.to_vec(),
+            fluid: self.fluid.to_owned(),
             t: self.t,
             dt: self.dt,
             steps: self.steps,
@@ -146,12 +132,7 @@ impl SolverView<'_> {
 impl SolverState {
     pub fn view(&self) -> SolverView<'_> {
         SolverView {
-            pos: &self.pos,
-            vel: &self.vel,
-            rho: &self.rho,
-            id: &self.id,
-            acc: &self.acc,
-            drho: &self.drho,
+            fluid: self.fluid.view(),
             t: self.t,
             dt: self.dt,
             steps: self.steps,
@@ -306,14 +287,8 @@ impl Simulation {
 
     /// The changing part of the state, borrowed: what a checkpoint writes, without a copy.
     pub fn view(&self) -> SolverView<'_> {
-        let f = &self.fluid;
         SolverView {
-            pos: &f.pos,
-            vel: &f.vel,
-            rho: &f.rho,
-            id: &f.id,
-            acc: &self.rates.acc,
-            drho: &self.rates.drho,
+            fluid: ParticleArraysView::of(&self.fluid, &self.rates),
             t: self.t,
             dt: self.dt,
             steps: self.steps,
@@ -334,16 +309,14 @@ impl Simulation {
     /// Takes up a state saved from a simulation of the same case (same particle count); the
     /// next step is then the one the saved run would have taken.
     pub fn restore(&mut self, s: SolverState) -> Result<(), String> {
-        if s.pos.len() != self.fluid.len() {
+        if s.fluid.len() != self.fluid.len() || !s.fluid.consistent() {
             return Err(format!(
                 "the checkpoint holds {} fluid particles, the case sets up {}",
-                s.pos.len(),
+                s.fluid.len(),
                 self.fluid.len()
             ));
         }
-        let f = &mut self.fluid;
-        (f.pos, f.vel, f.rho, f.id) = (s.pos, s.vel, s.rho, s.id);
-        (self.rates.acc, self.rates.drho) = (s.acc, s.drho);
+        s.fluid.restore_into(&mut self.fluid, &mut self.rates);
         (self.t, self.dt, self.steps) = (s.t, s.dt, s.steps);
         self.max_speed = s.max_speed;
         self.stats = s.stats;

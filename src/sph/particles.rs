@@ -84,6 +84,92 @@ pub struct Rates {
     pub drho: Vec<f64>,
 }
 
+/// One particle set's changing arrays (the water's, or the air's) in their current cell-sorted
+/// order, with the rates of the last force evaluation: what a checkpoint keeps of each set.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ParticleArrays {
+    pub pos: Vec<DVec2>,
+    pub vel: Vec<DVec2>,
+    pub rho: Vec<f64>,
+    pub id: Vec<u32>,
+    pub acc: Vec<DVec2>,
+    pub drho: Vec<f64>,
+}
+
+/// [`ParticleArrays`] borrowed, from a running simulation or a saved state.
+#[derive(Clone, Copy, Debug)]
+pub struct ParticleArraysView<'a> {
+    pub pos: &'a [DVec2],
+    pub vel: &'a [DVec2],
+    pub rho: &'a [f64],
+    pub id: &'a [u32],
+    pub acc: &'a [DVec2],
+    pub drho: &'a [f64],
+}
+
+impl<'a> ParticleArraysView<'a> {
+    pub fn of(set: &'a Fluid, rates: &'a Rates) -> Self {
+        Self {
+            pos: &set.pos,
+            vel: &set.vel,
+            rho: &set.rho,
+            id: &set.id,
+            acc: &rates.acc,
+            drho: &rates.drho,
+        }
+    }
+
+    pub fn to_owned(&self) -> ParticleArrays {
+        ParticleArrays {
+            pos: self.pos.to_vec(),
+            vel: self.vel.to_vec(),
+            rho: self.rho.to_vec(),
+            id: self.id.to_vec(),
+            acc: self.acc.to_vec(),
+            drho: self.drho.to_vec(),
+        }
+    }
+}
+
+impl ParticleArrays {
+    pub fn view(&self) -> ParticleArraysView<'_> {
+        ParticleArraysView {
+            pos: &self.pos,
+            vel: &self.vel,
+            rho: &self.rho,
+            id: &self.id,
+            acc: &self.acc,
+            drho: &self.drho,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    /// Whether every array holds one entry per particle.
+    pub fn consistent(&self) -> bool {
+        let n = self.len();
+        let lengths = [
+            self.vel.len(),
+            self.rho.len(),
+            self.id.len(),
+            self.acc.len(),
+        ];
+        lengths.iter().chain([&self.drho.len()]).all(|&l| l == n)
+    }
+
+    /// Puts the arrays back into the set and its rates.
+    pub fn restore_into(self, set: &mut Fluid, rates: &mut Rates) {
+        (set.pos, set.vel, set.rho, set.id) = (self.pos, self.vel, self.rho, self.id);
+        (rates.acc, rates.drho) = (self.acc, self.drho);
+    }
+}
+
 /// Wall particles (tank walls, obstacles, plates), several layers deep. Their pressure, density
 /// and ghost velocity are extrapolated from the fluid before each force evaluation. The tank's
 /// walls come first; the particles of bodies (which may move) follow, see [`Bodies`].

@@ -14,7 +14,7 @@ use crate::sph::neighbours::{
     NeighbourLists, NeighbourState, NeighbourView, Neighbourhood, permute, permute_ids,
     permute_pair,
 };
-use crate::sph::particles::{Fluid, Rates, Walls};
+use crate::sph::particles::{Fluid, ParticleArrays, ParticleArraysView, Rates, Walls};
 use glam::DVec2;
 use rayon::prelude::*;
 use serde::Deserialize;
@@ -205,12 +205,7 @@ pub struct AirPhase {
 /// The air particles' changing state, for a checkpoint (their arrays in their current order).
 #[derive(Clone, Debug, PartialEq)]
 pub struct AirPhaseState {
-    pub pos: Vec<DVec2>,
-    pub vel: Vec<DVec2>,
-    pub rho: Vec<f64>,
-    pub id: Vec<u32>,
-    pub acc: Vec<DVec2>,
-    pub drho: Vec<f64>,
+    pub gas: ParticleArrays,
     pub neighbours: NeighbourState,
     pub max_density_error: f64,
 }
@@ -218,12 +213,7 @@ pub struct AirPhaseState {
 /// [`AirPhaseState`] borrowed, for writing a checkpoint without a copy.
 #[derive(Clone, Copy, Debug)]
 pub struct AirPhaseView<'a> {
-    pub pos: &'a [DVec2],
-    pub vel: &'a [DVec2],
-    pub rho: &'a [f64],
-    pub id: &'a [u32],
-    pub acc: &'a [DVec2],
-    pub drho: &'a [f64],
+    pub gas: ParticleArraysView<'a>,
     pub neighbours: NeighbourView<'a>,
     pub max_density_error: f64,
 }
@@ -231,12 +221,7 @@ pub struct AirPhaseView<'a> {
 impl AirPhaseView<'_> {
     pub fn to_state(&self) -> AirPhaseState {
         AirPhaseState {
-            pos: self.pos.to_vec(),
-            vel: self.vel.to_vec(),
-            rho: self.rho.to_vec(),
-            id: self.id.to_vec(),
-            acc: self.acc.to_vec(),
-            drho: self.drho.to_vec(),
+            gas: self.gas.to_owned(),
             neighbours: self.neighbours.to_state(),
             max_density_error: self.max_density_error,
         }
@@ -246,12 +231,7 @@ impl AirPhaseView<'_> {
 impl AirPhaseState {
     pub fn view(&self) -> AirPhaseView<'_> {
         AirPhaseView {
-            pos: &self.pos,
-            vel: &self.vel,
-            rho: &self.rho,
-            id: &self.id,
-            acc: &self.acc,
-            drho: &self.drho,
+            gas: self.gas.view(),
             neighbours: self.neighbours.view(),
             max_density_error: self.max_density_error,
         }
@@ -345,14 +325,8 @@ impl AirPhase {
 
     /// The state as it is, borrowed.
     pub fn view(&self) -> AirPhaseView<'_> {
-        let g = &self.gas;
         AirPhaseView {
-            pos: &g.pos,
-            vel: &g.vel,
-            rho: &g.rho,
-            id: &g.id,
-            acc: &self.rates.acc,
-            drho: &self.rates.drho,
+            gas: ParticleArraysView::of(&self.gas, &self.rates),
             neighbours: self.nb.view(),
             max_density_error: self.max_density_error,
         }
@@ -369,16 +343,13 @@ impl AirPhase {
         walls: &Walls,
     ) -> Result<(), String> {
         let n = self.gas.len();
-        let lengths = [s.pos.len(), s.vel.len(), s.rho.len(), s.id.len(), s.acc.len()];
-        if lengths.iter().chain([&s.drho.len()]).any(|&l| l != n) {
+        if s.gas.len() != n || !s.gas.consistent() {
             return Err(format!(
                 "the checkpoint holds {} air particles, the case sets up {n}",
-                s.pos.len()
+                s.gas.len()
             ));
         }
-        let g = &mut self.gas;
-        (g.pos, g.vel, g.rho, g.id) = (s.pos, s.vel, s.rho, s.id);
-        (self.rates.acc, self.rates.drho) = (s.acc, s.drho);
+        s.gas.restore_into(&mut self.gas, &mut self.rates);
         self.max_density_error = s.max_density_error;
         self.nb.restore(s.neighbours, &self.gas.pos, &walls.pos, None)?;
         self.join(water, water_nb, walls);
