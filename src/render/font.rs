@@ -1,6 +1,7 @@
 //! Text from the embedded Noto Sans Mono bitmaps (anti-aliased, one byte of coverage per pixel),
-//! so that images render the same on any machine, with no system fonts. Glyphs outside the
-//! font (e.g. Greek) are drawn as `?`.
+//! so that images render the same on any machine, with no system fonts. The font has no Greek:
+//! Greek letters are spelled out (`p/(ρgH)` reads `p/(rho gH)`); other glyphs outside it are
+//! drawn as `?`.
 
 use noto_sans_mono_bitmap::{FontWeight, RasterHeight, get_raster, get_raster_width};
 use tiny_skia::Pixmap;
@@ -39,7 +40,50 @@ impl TextStyle {
 
 /// Width of `text` in pixels.
 pub fn text_width(text: &str, style: TextStyle) -> u32 {
-    text.chars().count() as u32 * style.advance()
+    spelled(text).chars().count() as u32 * style.advance()
+}
+
+/// The Greek letters that labels use, by name.
+const GREEK: &[(char, &str)] = &[
+    ('α', "alpha"),
+    ('γ', "gamma"),
+    ('δ', "delta"),
+    ('Δ', "Delta"),
+    ('ε', "eps"),
+    ('η', "eta"),
+    ('θ', "theta"),
+    ('λ', "lambda"),
+    ('μ', "mu"),
+    ('ν', "nu"),
+    ('π', "pi"),
+    ('ρ', "rho"),
+    ('σ', "sigma"),
+    ('τ', "tau"),
+    ('φ', "phi"),
+    ('ω', "omega"),
+];
+
+/// `text` with its Greek letters spelled out, followed by a space where a letter or digit
+/// follows (`ρgH` → `rho gH`), since the font cannot draw them.
+fn spelled(text: &str) -> std::borrow::Cow<'_, str> {
+    let name = |c: char| GREEK.iter().find(|g| g.0 == c).map(|g| g.1);
+    if !text.chars().any(|c| name(c).is_some()) {
+        return text.into();
+    }
+    let mut out = String::with_capacity(text.len() + 8);
+    let mut chars = text.chars().peekable();
+    while let Some(c) = chars.next() {
+        match name(c) {
+            Some(n) => {
+                out.push_str(n);
+                if chars.peek().is_some_and(|next| next.is_alphanumeric()) {
+                    out.push(' ');
+                }
+            }
+            None => out.push(c),
+        }
+    }
+    out.into()
 }
 
 /// Where `(x, y)` sits on the text box.
@@ -64,6 +108,7 @@ pub fn draw_text(
     style: TextStyle,
     rgb: [u8; 3],
 ) {
+    let text = &*spelled(text);
     let (w, h) = (text_width(text, style) as f32, style.height() as f32);
     let (left, top) = match anchor {
         Anchor::TopLeft => (x, y),
@@ -90,6 +135,7 @@ pub fn draw_text_vertical(
     style: TextStyle,
     rgb: [u8; 3],
 ) {
+    let text = &*spelled(text);
     let (w, h) = (text_width(text, style) as i64, style.height() as i64);
     // The text's baseline runs upwards from (left, bottom).
     let left = x.round() as i64 - h / 2;
@@ -141,6 +187,17 @@ fn glyph(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn greek_is_spelled_out() {
+        assert_eq!(spelled("p/(ρgH)"), "p/(rho gH)");
+        assert_eq!(spelled("δ = 0.1, α"), "delta = 0.1, alpha");
+        assert_eq!(spelled("t = 0.2 s"), "t = 0.2 s");
+        assert_eq!(
+            text_width("ρgH", TextStyle::Small),
+            text_width("rho gH", TextStyle::Small)
+        );
+    }
 
     #[test]
     fn text_leaves_ink_inside_its_box_only() {

@@ -607,7 +607,7 @@ impl Analysis<'_> {
                 );
                 col(
                     &format!("peak{n}_time_{}", target.probe),
-                    &format!("{} peak at (T)", target.probe),
+                    &format!("{} peak in T {a}-{b} at (T)", target.probe),
                     err(&|e| e.peaks[k].map(|p| p.0), 3),
                 );
             }
