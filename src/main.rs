@@ -207,7 +207,7 @@ enum Command {
                       time, log–log) and convergence.png (every run's probe curve over the \
                       data); with a bubble probe also its enclosed area at [study] bubble_at \
                       and its largest per run, and bubble.png (both against the particle \
-                      count).\n\n\
+                      count; with --vary, against the wall-clock time).\n\n\
                       The resolutions and end time default to the case's [study] table. Runs \
                       already done (same case file, dx, end time, --vary value and sphlab \
                       build) are reused from --cache. Ctrl-C stops after writing the table \

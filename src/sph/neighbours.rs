@@ -330,6 +330,25 @@ pub enum Near<'a> {
 }
 
 impl Near<'_> {
+    /// Calls `f(j, r, |r|²)` with r = x − set[j] for each neighbour j within the support
+    /// (|r|² < `support2`), in ascending order: the loop every pair sum starts with.
+    #[inline(always)]
+    pub fn for_each_within(
+        self,
+        x: DVec2,
+        set: &[DVec2],
+        support2: f64,
+        mut f: impl FnMut(usize, DVec2, f64),
+    ) {
+        self.for_each(|j| {
+            let r = x - set[j];
+            let r2 = r.length_squared();
+            if r2 < support2 {
+                f(j, r, r2);
+            }
+        });
+    }
+
     /// Calls `f(j)` for each neighbour j, in ascending order.
     #[inline(always)]
     pub fn for_each(self, mut f: impl FnMut(usize)) {

@@ -218,14 +218,20 @@ pub fn cost_accuracy_png(a: &Analysis) -> Pixmap {
     chart::draw(&cost_accuracy(a), COST_WIDTH, COST_HEIGHT)
 }
 
-/// The entrapped air of each run against its particle count (log x): at the study's
-/// `bubble_at` and the largest, one pair of series per bubble probe. None without bubble probes.
+/// The entrapped air of each run against its particle count (log x), or for a `--vary` study
+/// (one dx, so one particle count) against its wall-clock time, what each value buys and costs:
+/// at the study's `bubble_at` and the largest, one pair of series per bubble probe. None
+/// without bubble probes.
 pub fn bubbles(a: &Analysis) -> Option<Chart> {
     if a.bubbles.is_empty() {
         return None;
     }
     let recs = &a.outcome.records;
-    let n = |k: usize| recs[k].summary.fluid_particles as f64;
+    let varied = a.plan.varied;
+    let n = |k: usize| match varied {
+        Some(_) => recs[k].summary.wall_seconds,
+        None => recs[k].summary.fluid_particles as f64,
+    };
     let mut series = Vec::new();
     let mut labels = Vec::new();
     for (b, bubble) in a.bubbles.iter().enumerate() {
@@ -260,13 +266,23 @@ pub fn bubbles(a: &Analysis) -> Option<Chart> {
             }
         }
     }
-    Some(Chart {
-        title: format!(
-            "Air enclosed by water against resolution, {} (L = {} m)",
-            a.plan.case.name(),
-            a.bubbles[0].length
+    let (case, length) = (a.plan.case.name(), a.bubbles[0].length);
+    let (title, x_label) = match varied {
+        Some(k) => (
+            format!(
+                "Air enclosed by water, {case}: {k} at dx = {} m (L = {length} m)",
+                a.plan.runs.first().map_or(0.0, |r| r.case.dx())
+            ),
+            "wall-clock time [s]",
         ),
-        x_label: "fluid particles N".into(),
+        None => (
+            format!("Air enclosed by water against resolution, {case} (L = {length} m)"),
+            "fluid particles N",
+        ),
+    };
+    Some(Chart {
+        title,
+        x_label: x_label.into(),
         y_label: "enclosed air A/L²".into(),
         series,
         x_log: true,

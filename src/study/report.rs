@@ -1008,7 +1008,11 @@ impl Analysis<'_> {
         writeln!(md, "![error against cost](cost_accuracy.png)\n").unwrap();
         writeln!(md, "![probe curves of all runs](convergence.png)\n").unwrap();
         if !self.bubbles.is_empty() {
-            writeln!(md, "![entrapped air against resolution](bubble.png)\n").unwrap();
+            let against = match self.plan.varied {
+                Some(_) => "cost",
+                None => "resolution",
+            };
+            writeln!(md, "![entrapped air against {against}](bubble.png)\n").unwrap();
         }
         writeln!(md, "## How the numbers are measured\n").unwrap();
         writeln!(

@@ -475,15 +475,11 @@ impl AirPhase {
         self.nb.wall_lists.par_map(&mut self.wall_pressure, |w, near, _| {
             let xw = walls.pos[w];
             let (mut sum_w, mut sum_p, mut sum_rho_r) = (0.0, 0.0, DVec2::ZERO);
-            near.for_each(|a| {
-                let r = xw - gas.pos[a];
-                let r2 = r.length_squared();
-                if r2 < support2 {
-                    let wk = kernel.w(r2.sqrt());
-                    sum_w += wk;
-                    sum_p += gas_eos.pressure(gas.rho[a]) * wk;
-                    sum_rho_r += gas.rho[a] * wk * r;
-                }
+            near.for_each_within(xw, &gas.pos, support2, |a, r, r2| {
+                let wk = kernel.w(r2.sqrt());
+                sum_w += wk;
+                sum_p += gas_eos.pressure(gas.rho[a]) * wk;
+                sum_rho_r += gas.rho[a] * wk * r;
             });
             if sum_w > 0.0 {
                 ((sum_p + body.dot(sum_rho_r)) / sum_w + pb).max(0.0)
@@ -537,42 +533,30 @@ impl AirPhase {
             // Σ_j V_j (P_a + P_j) ∇W, divided by ρ_a once at the end.
             let mut pressure = DVec2::ZERO;
             let mut viscous = DVec2::ZERO;
-            near_gas.for_each(|b| {
-                let r = xa - gas.pos[b];
-                let r2 = r.length_squared();
-                if r2 < support2 {
-                    let grad_factor = kernel.grad_factor(r2.sqrt());
-                    let grad = r * grad_factor;
-                    pressure += v_gas[b] * (pa + p_gas[b]) * grad;
-                    if let Some(v) = &viscosity {
-                        viscous += v.acc(&Pair {
-                            r,
-                            r2,
-                            grad,
-                            grad_factor,
-                            v_ij: va - gas.vel[b],
-                            rho_i: rho_a,
-                            rho_j: gas.rho[b],
-                            mass_j: m_gas,
-                        });
-                    }
+            near_gas.for_each_within(xa, &gas.pos, support2, |b, r, r2| {
+                let grad_factor = kernel.grad_factor(r2.sqrt());
+                let grad = r * grad_factor;
+                pressure += v_gas[b] * (pa + p_gas[b]) * grad;
+                if let Some(v) = &viscosity {
+                    viscous += v.acc(&Pair {
+                        r,
+                        r2,
+                        grad,
+                        grad_factor,
+                        v_ij: va - gas.vel[b],
+                        rho_i: rho_a,
+                        rho_j: gas.rho[b],
+                        mass_j: m_gas,
+                    });
                 }
             });
-            near_water.of(a).0.for_each(|i| {
-                let r = xa - water.pos[i];
-                let r2 = r.length_squared();
-                if r2 < support2 {
-                    let grad = r * kernel.grad_factor(r2.sqrt());
-                    pressure += v_water[i] * (pa + p_water[i]) * grad;
-                }
+            near_water.of(a).0.for_each_within(xa, &water.pos, support2, |i, r, r2| {
+                let grad = r * kernel.grad_factor(r2.sqrt());
+                pressure += v_water[i] * (pa + p_water[i]) * grad;
             });
-            near_walls.for_each(|w| {
-                let r = xa - walls.pos[w];
-                let r2 = r.length_squared();
-                if r2 < support2 {
-                    let grad = r * kernel.wall_grad_factor(r2.sqrt());
-                    pressure += walls.mass[w] * wall_volume * (pa + p_wall[w]) * grad;
-                }
+            near_walls.for_each_within(xa, &walls.pos, support2, |w, r, r2| {
+                let grad = r * kernel.wall_grad_factor(r2.sqrt());
+                pressure += walls.mass[w] * wall_volume * (pa + p_wall[w]) * grad;
             });
             body + viscous - pressure / rho_a
         });
@@ -580,13 +564,9 @@ impl AirPhase {
         self.water_near.par_map(&mut self.water_acc, |i, near_gas, _| {
             let (xi, pi) = (water.pos[i], p_water[i]);
             let mut pressure = DVec2::ZERO;
-            near_gas.for_each(|a| {
-                let r = xi - gas.pos[a];
-                let r2 = r.length_squared();
-                if r2 < support2 {
-                    let grad = r * kernel.grad_factor(r2.sqrt());
-                    pressure += v_gas[a] * (pi + p_gas[a]) * grad;
-                }
+            near_gas.for_each_within(xi, &gas.pos, support2, |a, r, r2| {
+                let grad = r * kernel.grad_factor(r2.sqrt());
+                pressure += v_gas[a] * (pi + p_gas[a]) * grad;
             });
             -pressure / water.rho[i]
         });
@@ -623,44 +603,32 @@ impl AirPhase {
         self.near.par_map(&mut self.rates.drho, |a, near_gas, near_walls| {
             let (xa, va, rho_a) = (gas.pos[a], gas.vel[a], gas.rho[a]);
             let (mut div, mut diffused) = (0.0, 0.0);
-            near_gas.for_each(|b| {
-                let r = xa - gas.pos[b];
-                let r2 = r.length_squared();
-                if r2 < support2 {
-                    let grad_factor = kernel.grad_factor(r2.sqrt());
-                    let grad = r * grad_factor;
-                    let v_ab = va - gas.vel[b];
-                    div += v_gas[b] * v_ab.dot(grad);
-                    if let Some(d) = &diffusion {
-                        let pair = Pair {
-                            r,
-                            r2,
-                            grad,
-                            grad_factor,
-                            v_ij: v_ab,
-                            rho_i: rho_a,
-                            rho_j: gas.rho[b],
-                            mass_j: m_gas,
-                        };
-                        diffused += d.drho(&pair, body).0;
-                    }
+            near_gas.for_each_within(xa, &gas.pos, support2, |b, r, r2| {
+                let grad_factor = kernel.grad_factor(r2.sqrt());
+                let grad = r * grad_factor;
+                let v_ab = va - gas.vel[b];
+                div += v_gas[b] * v_ab.dot(grad);
+                if let Some(d) = &diffusion {
+                    let pair = Pair {
+                        r,
+                        r2,
+                        grad,
+                        grad_factor,
+                        v_ij: v_ab,
+                        rho_i: rho_a,
+                        rho_j: gas.rho[b],
+                        mass_j: m_gas,
+                    };
+                    diffused += d.drho(&pair, body).0;
                 }
             });
-            near_water.of(a).0.for_each(|i| {
-                let r = xa - water.pos[i];
-                let r2 = r.length_squared();
-                if r2 < support2 {
-                    let grad = r * kernel.grad_factor(r2.sqrt());
-                    div += v_water[i] * (va - water.vel[i]).dot(grad);
-                }
+            near_water.of(a).0.for_each_within(xa, &water.pos, support2, |i, r, r2| {
+                let grad = r * kernel.grad_factor(r2.sqrt());
+                div += v_water[i] * (va - water.vel[i]).dot(grad);
             });
-            near_walls.for_each(|w| {
-                let r = xa - walls.pos[w];
-                let r2 = r.length_squared();
-                if r2 < support2 {
-                    let grad = r * kernel.wall_grad_factor(r2.sqrt());
-                    div += walls.mass[w] * wall_volume * va.dot(grad);
-                }
+            near_walls.for_each_within(xa, &walls.pos, support2, |w, r, r2| {
+                let grad = r * kernel.wall_grad_factor(r2.sqrt());
+                div += walls.mass[w] * wall_volume * va.dot(grad);
             });
             rho_a * div + diffused
         });
@@ -668,13 +636,9 @@ impl AirPhase {
         self.water_near.par_map(&mut self.water_drho, |i, near_gas, _| {
             let (xi, vi) = (water.pos[i], water.vel[i]);
             let mut div = 0.0;
-            near_gas.for_each(|a| {
-                let r = xi - gas.pos[a];
-                let r2 = r.length_squared();
-                if r2 < support2 {
-                    let grad = r * kernel.grad_factor(r2.sqrt());
-                    div += v_gas[a] * (vi - gas.vel[a]).dot(grad);
-                }
+            near_gas.for_each_within(xi, &gas.pos, support2, |a, r, r2| {
+                let grad = r * kernel.grad_factor(r2.sqrt());
+                div += v_gas[a] * (vi - gas.vel[a]).dot(grad);
             });
             water.rho[i] * div
         });
