@@ -96,12 +96,8 @@ pub fn cost_accuracy(a: &Analysis) -> Chart {
         .collect();
     let mut quantities: Vec<&str> = a.targets.iter().map(|t| t.unit.as_str()).collect();
     quantities.dedup();
-    let title = match a.plan.varied {
-        Some(k) => format!(
-            "What accuracy costs, {}: {k} at dx = {} m",
-            a.plan.case.name(),
-            a.plan.runs.first().map_or(0.0, |r| r.case.dx())
-        ),
+    let title = match varied_at(a) {
+        Some(v) => format!("What accuracy costs, {}: {v}", a.plan.case.name()),
         None => format!("What accuracy costs, {}", a.plan.case.name()),
     };
     Chart {
@@ -213,6 +209,12 @@ pub fn convergence(a: &Analysis) -> Pixmap {
     out
 }
 
+/// "KNOB at dx = … m" for a `--vary` study: what its runs share and what they vary.
+fn varied_at(a: &Analysis) -> Option<String> {
+    let dx = a.plan.runs.first().map_or(0.0, |r| r.case.dx());
+    a.plan.varied.map(|k| format!("{k} at dx = {dx} m"))
+}
+
 /// The cost chart as an image.
 pub fn cost_accuracy_png(a: &Analysis) -> Pixmap {
     chart::draw(&cost_accuracy(a), COST_WIDTH, COST_HEIGHT)
@@ -227,8 +229,7 @@ pub fn bubbles(a: &Analysis) -> Option<Chart> {
         return None;
     }
     let recs = &a.outcome.records;
-    let varied = a.plan.varied;
-    let n = |k: usize| match varied {
+    let x_of = |k: usize| match a.plan.varied {
         Some(_) => recs[k].summary.wall_seconds,
         None => recs[k].summary.fluid_particles as f64,
     };
@@ -237,7 +238,7 @@ pub fn bubbles(a: &Analysis) -> Option<Chart> {
     for (b, bubble) in a.bubbles.iter().enumerate() {
         let mut add = |label: String, value: &dyn Fn(usize) -> Option<f64>| {
             let points: Vec<(f64, f64)> = (0..recs.len())
-                .filter_map(|k| Some((n(k), value(k)?)))
+                .filter_map(|k| Some((x_of(k), value(k)?)))
                 .collect();
             series.push(Series {
                 label,
@@ -258,7 +259,7 @@ pub fn bubbles(a: &Analysis) -> Option<Chart> {
             for (k, rec) in recs.iter().enumerate() {
                 if let Some((t, v)) = a.bubble_rows[k][b].largest {
                     labels.push(PointLabel {
-                        x: n(k),
+                        x: x_of(k),
                         y: v,
                         text: format!("{}, at t = {t:.2} s", a.plan.runs[rec.run].short),
                     });
@@ -267,12 +268,9 @@ pub fn bubbles(a: &Analysis) -> Option<Chart> {
         }
     }
     let (case, length) = (a.plan.case.name(), a.bubbles[0].length);
-    let (title, x_label) = match varied {
-        Some(k) => (
-            format!(
-                "Air enclosed by water, {case}: {k} at dx = {} m (L = {length} m)",
-                a.plan.runs.first().map_or(0.0, |r| r.case.dx())
-            ),
+    let (title, x_label) = match varied_at(a) {
+        Some(v) => (
+            format!("Air enclosed by water, {case}: {v} (L = {length} m)"),
             "wall-clock time [s]",
         ),
         None => (
