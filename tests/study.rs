@@ -216,8 +216,9 @@ fn cache_reuses_a_run_and_recomputes_when_the_case_file_changes() {
     assert!(longer.records.iter().all(|r| !r.reused));
     // A --vary value that leaves the case as it is shares the resolution study's entry; one
     // that changes it does not.
-    // The first value is the case's own (cases/dam_break.toml).
-    let vary = "cfl=0.6,0.3".parse().unwrap();
+    // The first value is the case's own (cases/dam_break.toml), the second a smaller one.
+    let own = case.spec.time.cfl;
+    let vary = format!("cfl={own},{}", 0.5 * own).parse().unwrap();
     let plan = Plan::vary(&case, &vary, Some(DX[1]), Some(UNTIL)).unwrap();
     let varied = study::execute(&plan, &options(&cache_dir, "test 1"));
     assert!(varied.records[0].reused && !varied.records[1].reused);
