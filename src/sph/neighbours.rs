@@ -420,6 +420,11 @@ fn clear_for<T>(v: &mut Vec<T>, len: usize) {
 }
 
 impl ListBlock {
+    /// Fluid and wall entries of all its lists.
+    fn entries(&self) -> usize {
+        self.narrow.len() + self.wide.len()
+    }
+
     fn pack(&mut self, items: &[u32]) {
         // Each list is ascending: its first and last entries are its extremes.
         let (mut fluid, mut walls) = ((u32::MAX, 0), (u32::MAX, 0));
@@ -598,7 +603,7 @@ impl NeighbourLists {
         init: T,
         f: impl Fn(&mut S, BlockLists<'_>, &mut [T]) + Sync,
     ) {
-        let run = |b: usize, sums: &mut [T], fresh: bool| {
+        let run = |(b, sums): (usize, &mut [T]), fresh: bool| {
             if fresh {
                 sums.fill(init);
             }
@@ -608,12 +613,34 @@ impl NeighbourLists {
             };
             f(&mut S::default(), lists, sums);
         };
-        self.windows(out, 0)
-            .into_par_iter()
-            .for_each(|(b, sums)| run(b, sums, true));
-        self.windows(out, 1)
-            .into_par_iter()
-            .for_each(|(b, sums)| run(b, sums, false));
+        let shares = rayon::current_num_threads();
+        for (from, fresh) in [(0, true), (1, false)] {
+            self.shares(self.windows(out, from), shares)
+                .into_par_iter()
+                .for_each(|share| share.into_iter().for_each(|w| run(w, fresh)));
+        }
+    }
+
+    /// `windows` cut into `n` runs of consecutive windows with about the same number of list
+    /// entries each: one per thread, so that every pass hands each thread the same particles
+    /// (which then stay in its core's cache) instead of whichever blocks it happens to steal.
+    fn shares<'a, T>(
+        &self,
+        windows: Vec<(usize, &'a mut [T])>,
+        n: usize,
+    ) -> Vec<Vec<(usize, &'a mut [T])>> {
+        let work = |b: usize| self.blocks[b].entries() + self.blocks[b].ends.len();
+        let total: usize = windows.iter().map(|&(b, _)| work(b)).sum();
+        let mut shares: Vec<Vec<_>> = (0..n.max(1)).map(|_| Vec::new()).collect();
+        let mut done = 0;
+        for w in windows {
+            // The share whose slice of the total work this window's middle falls in.
+            let middle = done + work(w.0) / 2;
+            done += work(w.0);
+            let k = (middle * shares.len() / total.max(1)).min(shares.len() - 1);
+            shares[k].push(w);
+        }
+        shares
     }
 
     /// `out` cut into windows of two consecutive blocks' parts, (b, b + 1) for b = `from`,
