@@ -97,7 +97,10 @@ fn absurd_particle_count_and_cfl_are_rejected() {
     let p = edited_case("huge", |t| t.replace("dx = 0.00365", "dx = 0.00001"));
     assert_rejected(&p, "resolution.dx", "million particles");
     let p = edited_case("cfl", |t| {
-        let line = t.lines().find(|l| l.starts_with("cfl = ")).expect("a cfl line");
+        let line = t
+            .lines()
+            .find(|l| l.starts_with("cfl = "))
+            .expect("a cfl line");
         t.replace(line, "cfl = 1.5")
     });
     assert_rejected(&p, "time.cfl", "(0, 1]");
