@@ -621,9 +621,9 @@ impl NeighbourLists {
         }
     }
 
-    /// `windows` cut into `n` runs of consecutive windows with about the same number of list
-    /// entries each: one per thread, so that every pass hands each thread the same particles
-    /// (which then stay in its core's cache) instead of whichever blocks it happens to steal.
+    /// `windows` cut into `n` (≥ 1) runs of consecutive windows with about the same number of
+    /// list entries each: one per thread, so that every pass hands each thread the same particles
+    /// rather than whichever blocks it happens to steal, and the pool schedules `n` tasks.
     fn shares<'a, T>(
         &self,
         windows: Vec<(usize, &'a mut [T])>,
@@ -631,7 +631,7 @@ impl NeighbourLists {
     ) -> Vec<Vec<(usize, &'a mut [T])>> {
         let work = |b: usize| self.blocks[b].entries() + self.blocks[b].ends.len();
         let total: usize = windows.iter().map(|&(b, _)| work(b)).sum();
-        let mut shares: Vec<Vec<_>> = (0..n.max(1)).map(|_| Vec::new()).collect();
+        let mut shares: Vec<Vec<_>> = (0..n).map(|_| Vec::new()).collect();
         let mut done = 0;
         for w in windows {
             // The share whose slice of the total work this window's middle falls in.
