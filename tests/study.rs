@@ -178,6 +178,10 @@ fn entrapped_air_against_resolution_on_synthetic_bubbles() {
     let outcome = synthetic_outcome(&short, vec![cut(make(1)), cut(make(2))]);
     let a = report::analyse(&short, &outcome);
     assert!(a.bubble_rows.iter().all(|r| r[0].at.is_none()));
+    // Its chart then shows the largest bubble only, with no empty "at t = 0.8 s" in the legend.
+    let chart = study::figures::bubbles(&a).unwrap();
+    let labels: Vec<&str> = chart.series.iter().map(|s| s.label.as_str()).collect();
+    assert_eq!(labels, ["largest bubble"]);
 }
 
 #[test]

@@ -256,6 +256,10 @@ pub fn bubbles(a: &Analysis) -> Option<Chart> {
             let points: Vec<(f64, f64)> = (0..recs.len())
                 .filter_map(|k| Some((x_of(k), value(k)?)))
                 .collect();
+            // No run has a value (runs that end before `bubble_at`): no legend entry either.
+            if points.is_empty() {
+                return;
+            }
             series.push(Series {
                 label,
                 points,
