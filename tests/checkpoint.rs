@@ -8,11 +8,7 @@ use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
 fn sphlab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sphlab"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .unwrap()
+    common::sphlab_command().args(args).output().unwrap()
 }
 
 fn scratch(tag: &str) -> PathBuf {
@@ -128,8 +124,7 @@ fn ctrl_c_keeps_valid_files_and_a_checkpoint_that_resumes_exactly() {
     let dir = scratch("sigint");
     let (stopped, whole) = (dir.join("stopped"), dir.join("whole"));
     let args = ["run", "dam_break", "--dx", "0.0073", "--until", "1.0"];
-    let mut child = Command::new(env!("CARGO_BIN_EXE_sphlab"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
+    let mut child = common::sphlab_command()
         .args(args)
         .args(["--checkpoint-every", "0.1", "--out", s(&stopped)])
         .stderr(std::process::Stdio::null())

@@ -1,15 +1,14 @@
 //! `sphlab compare` as a user runs it: the pictures and tables it writes, runs reused from the
 //! cache with the same pictures, and clear errors for variants that cannot be compared.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 use tiny_skia::Pixmap;
 
 fn sphlab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sphlab"))
-        .args(args)
-        .output()
-        .unwrap()
+    common::sphlab_command().args(args).output().unwrap()
 }
 
 fn scratch(name: &str) -> PathBuf {

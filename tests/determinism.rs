@@ -1,15 +1,14 @@
 //! Gather-style parallel loops: the same numbers bit for bit on 1 and 2 threads.
 
-use std::process::Command;
+mod common;
 
 #[test]
 fn one_and_two_threads_write_identical_probes() {
-    let root = env!("CARGO_MANIFEST_DIR");
     let base = std::env::temp_dir().join(format!("sphlab_threads_{}", std::process::id()));
     let mut outputs = Vec::new();
     for threads in ["1", "2"] {
         let dir = base.join(threads);
-        let status = Command::new(env!("CARGO_BIN_EXE_sphlab"))
+        let status = common::sphlab_command()
             .args([
                 "run",
                 "cases/dam_break.toml",
@@ -19,7 +18,6 @@ fn one_and_two_threads_write_identical_probes() {
                 "0.15",
             ])
             .args(["--threads", threads, "--out", dir.to_str().unwrap()])
-            .current_dir(root)
             .status()
             .unwrap();
         assert!(status.success());

@@ -4,7 +4,6 @@
 mod common;
 
 use std::path::PathBuf;
-use std::process::Command;
 
 /// A shipped case with `from` replaced by `to` as a file in a fresh folder named after `tag`;
 /// returns the folder and the case file.
@@ -24,7 +23,7 @@ fn leaving_the_density_band_stops_the_run_and_keeps_results() {
         "density_band = 0.006",
         "tight",
     );
-    let out = Command::new(env!("CARGO_BIN_EXE_sphlab"))
+    let out = common::sphlab_command()
         .args([
             "run",
             case.to_str().unwrap(),
@@ -71,7 +70,7 @@ fn leaving_the_density_band_stops_the_run_and_keeps_results() {
 #[test]
 fn a_collapsing_time_step_stops_the_run_at_once() {
     let (dir, case) = edited_case("still_water", "alpha = 0.1", "alpha = 1e300", "viscous");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_sphlab"))
+    let mut child = common::sphlab_command()
         .args(["run", case.to_str().unwrap(), "--until", "1.0"])
         .args(["--out", dir.join("out").to_str().unwrap()])
         .stderr(std::process::Stdio::piped())

@@ -4,6 +4,8 @@
 //! study. Its numbers must be those of the local study bit for bit, and its files those of a
 //! local study of the same runs; a missing run is named with its log.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -16,10 +18,7 @@ const PLAN: [&str; 4] = [
 const UNTIL: &str = "0.2";
 
 fn sphlab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sphlab"))
-        .args(args)
-        .output()
-        .unwrap()
+    common::sphlab_command().args(args).output().unwrap()
 }
 
 /// `sphlab study` of the plan with `extra` options.

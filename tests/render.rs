@@ -1,6 +1,8 @@
 //! The renderer checked on real pixels: water where the water is, walls where the case puts
 //! them, labels present; the VTK files parse back; bad command lines fail cleanly.
 
+mod common;
+
 use sphlab::case::Case;
 use sphlab::render::frame::{
     self, AXIS_BOTTOM, BACKGROUND, FrameStyle, HEADER, View, WALL, frame_layout,
@@ -10,7 +12,6 @@ use sphlab::run::Session;
 use sphlab::snapshot::{Scene, Snapshot};
 use std::ops::ControlFlow;
 use std::path::Path;
-use std::process::Command;
 use std::sync::Arc;
 use tiny_skia::Pixmap;
 
@@ -460,10 +461,7 @@ fn observed_runs_land_on_the_requested_times() {
 }
 
 fn sphlab(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sphlab"))
-        .args(args)
-        .output()
-        .unwrap()
+    common::sphlab_command().args(args).output().unwrap()
 }
 
 #[test]

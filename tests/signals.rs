@@ -11,8 +11,7 @@ use std::time::{Duration, Instant};
 /// Starts a dam break at L/20 to `until` into `out`, its stderr a pipe whose reading end is
 /// closed at once: every message after that fails, as on a terminal that has gone away.
 fn start(out: &Path, until: &str) -> Child {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_sphlab"))
-        .current_dir(common::root())
+    let mut child = common::sphlab_command()
         .args([
             "run",
             "dam_break",
@@ -86,7 +85,7 @@ fn sighup_keeps_the_results_and_a_checkpoint_that_resumes_from_another_folder() 
     // Resumed from an unrelated folder (a copy of the output folder would do as well) ...
     let elsewhere = dir.join("elsewhere");
     std::fs::create_dir_all(&elsewhere).unwrap();
-    let resumed = Command::new(env!("CARGO_BIN_EXE_sphlab"))
+    let resumed = common::sphlab_command()
         .current_dir(&elsewhere)
         .args(["resume", out.to_str().unwrap(), "--until", "6.0"])
         .output()

@@ -51,8 +51,8 @@ fn the_environment_variable_selects_the_baseline_build() {
     let mut probes = Vec::new();
     for (tag, no_avx2) in [("best", false), ("baseline", true)] {
         let out = dir.join(tag);
-        let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_sphlab"));
-        cmd.current_dir(common::root()).args([
+        let mut cmd = common::sphlab_command();
+        cmd.args([
             "run",
             "dam_break",
             "--dx",

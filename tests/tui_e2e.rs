@@ -2,6 +2,8 @@
 //! dam break, watch time advance, pause, refine, quit, and check that the terminal is restored.
 //! Skipped (with a message) where tmux is not installed.
 
+mod common;
+
 use std::process::Command;
 use std::time::{Duration, Instant};
 
@@ -97,7 +99,7 @@ fn explore_the_dam_break_in_tmux() {
     let started = Instant::now();
     let t = Tmux::start(
         format!("sphlab-e2e-{}", std::process::id()),
-        env!("CARGO_MANIFEST_DIR"),
+        common::workdir().to_str().unwrap(),
     );
     t.keys(&[env!("CARGO_BIN_EXE_sphlab"), "Enter"]);
     t.wait("the case list", 10.0, |s| {

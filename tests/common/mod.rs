@@ -107,13 +107,28 @@ pub fn max_speed(out: &RunOutput) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Runs the sphlab binary from the project root: (exit code, stdout, stderr).
+/// A fresh working folder for one run of the binary, in the system's temporary folder, in which
+/// `cases/` is the project's (a link): a test names shipped case files by their relative path as
+/// a user would, and whatever the run writes by default (`out/…`, the study cache) lands here,
+/// never in the project.
+pub fn workdir() -> PathBuf {
+    static NEXT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = scratch(&format!("cwd{n}"));
+    std::os::unix::fs::symlink(root().join("cases"), dir.join("cases")).expect("link to cases/");
+    dir
+}
+
+/// The sphlab binary, to be run in a fresh [`workdir`].
+pub fn sphlab_command() -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_sphlab"));
+    command.current_dir(workdir());
+    command
+}
+
+/// Runs the sphlab binary in a fresh [`workdir`]: (exit code, stdout, stderr).
 pub fn sphlab(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_sphlab"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("binary runs");
+    let out = sphlab_command().args(args).output().expect("binary runs");
     (
         out.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&out.stdout).into_owned(),
