@@ -14,7 +14,7 @@ use crate::probes::ProbeSeries;
 use crate::sph::effects::air::{AirPhaseState, AirPhaseView};
 use crate::sph::effects::entrapped_air::TrappedAirState;
 use crate::sph::neighbours::{NeighbourState, NeighbourView};
-use crate::sph::particles::{ParticleArrays, ParticleArraysView};
+use crate::sph::particles::{Departures, ParticleArrays, ParticleArraysView};
 use crate::sph::{DensityExtreme, RunStats, SolverState, SolverView};
 use glam::DVec2;
 use std::io::Write;
@@ -29,7 +29,7 @@ const MAGIC: &[u8; 8] = b"SPHLABCK";
 /// 7: cells numbered by columns in a grid wider than tall (the fluid's cell ranges change meaning);
 /// 8: the map of the trapped air and the air of each cavity (`entrapped_air`);
 /// 9: the air particles, their grid and displacements (`air`).
-const VERSION: u32 = 9;
+const VERSION: u32 = 10;
 /// File name of a run's checkpoint inside its output folder.
 pub const FILE: &str = "checkpoint.bin";
 
@@ -148,6 +148,13 @@ impl Checkpoint {
             }
             _ => return Err("the checkpoint is damaged (its air flag is neither 0 nor 1)".into()),
         };
+        let left = Departures {
+            particles: r.u64()?,
+            over_left: r.u64()?,
+            energy: r.f64()?,
+            first: r.f64()?,
+            last: r.f64()?,
+        };
         let health = HealthState {
             energy_start: r.f64()?,
             work: r.f64()?,
@@ -192,6 +199,7 @@ impl Checkpoint {
                 neighbours,
                 air,
                 air_phase,
+                left,
             },
             health,
             next_sample,
@@ -289,6 +297,12 @@ impl CheckpointView<'_> {
                 w.u64(1)?;
                 w.air_phase(a)?;
             }
+        }
+        let l = &s.left;
+        w.u64(l.particles)?;
+        w.u64(l.over_left)?;
+        for v in [l.energy, l.first, l.last] {
+            w.f64(v)?;
         }
         let h = &self.health;
         for v in [h.energy_start, h.work, h.dt_start] {
@@ -523,6 +537,13 @@ mod tests {
                     },
                     max_density_error: 2e-3,
                 }),
+                left: Departures {
+                    particles: 3,
+                    over_left: 1,
+                    energy: 0.75,
+                    first: 0.05,
+                    last: 0.09,
+                },
             },
             health: HealthState {
                 energy_start: 12.5,

@@ -82,8 +82,9 @@ impl Health {
 
     /// Kinetic + potential energy now minus what the start and the tank's work account for,
     /// as a fraction of the start energy: positive means energy appeared from nowhere.
+    /// Water that left an open tank counts with the energy it carried away.
     pub fn energy_growth(&self, sim: &Simulation) -> f64 {
-        (mechanical_energy(sim) - self.energy_start - self.work)
+        (mechanical_energy(sim) + sim.departures().energy - self.energy_start - self.work)
             / self.energy_start.abs().max(1e-300)
     }
 
@@ -121,9 +122,11 @@ impl Health {
             }
             let depth = self.domain.penetration(x, t);
             if depth > self.wall_tolerance {
+                // Water that leaves an open tank over its walls has been dropped from the solver
+                // before it gets here: this one went through a solid.
                 return Err(format!(
-                    "{what} {} at ({}, {}) m went {} mm through a wall or left the tank; \
-                     try a smaller time.cfl or a finer dx",
+                    "{what} {} at ({}, {}) m went {} mm through a wall (the wall did not hold it \
+                     back: a finer dx puts more wall particles against it)",
                     set.id[i],
                     readable(x.x, 4),
                     readable(x.y, 4),

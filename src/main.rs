@@ -5,13 +5,13 @@
 
 use clap::{Args, Parser, Subcommand};
 use sphlab::case::{Case, catalogue};
-use sphlab::output::{RunSummary, write_results};
+use sphlab::output::{RunSummary, write_results, write_summary};
 use sphlab::render::pipeline::{self, RenderOptions};
 use sphlab::render::writer::{FrameWriter, WriterOptions};
 use sphlab::run::progress::Progress;
 use sphlab::run::{CheckpointWriter, Observer, ProbesFile, Session, interrupt};
 use sphlab::util::args::{parse_dx_list, parse_threads, positive_seconds};
-use sphlab::util::say;
+use sphlab::util::{folder_lock, say};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -553,6 +553,32 @@ fn make_dir(dir: &Path) -> Result<(), Failure> {
     std::fs::create_dir_all(dir).map_err(|e| bad(format!("cannot create {}: {e}", dir.display())))
 }
 
+/// Holds `dir` for this process (see [`sphlab::util::folder_lock`]): refused, exit 2, while
+/// another live sphlab writes there. `replacing` says so in one line when the folder holds an
+/// earlier run's files, which this one will replace.
+fn hold_folder(dir: &Path, replacing: bool) -> Result<folder_lock::HeldFolder, Failure> {
+    let command = std::iter::once("sphlab".to_string())
+        .chain(std::env::args().skip(1))
+        .collect::<Vec<_>>()
+        .join(" ");
+    let earlier = replacing && folder_lock::has_results(dir);
+    let held = folder_lock::hold(dir, &command).map_err(|e| match e {
+        folder_lock::HoldError::Busy(holder) => bad(format!(
+            "{} is in use by another sphlab run ({holder}); wait for it to end, or write \
+             elsewhere with --out",
+            dir.display()
+        )),
+        folder_lock::HoldError::Io(e) => bad(format!("cannot create {}: {e}", dir.display())),
+    })?;
+    if earlier {
+        say(format!(
+            "replacing the results of an earlier run in {}",
+            dir.display()
+        ));
+    }
+    Ok(held)
+}
+
 /// [`make_dir`], and a file can be written there.
 fn writable(dir: &Path) -> Result<(), Failure> {
     sphlab::util::check_writable(dir)
@@ -564,6 +590,10 @@ struct Driven {
     summary: RunSummary,
     series: sphlab::probes::ProbeSeries,
     checkpoint: Option<(PathBuf, u64)>,
+    /// Whether probes.csv holds every sample (appended as the run went).
+    probes_complete: bool,
+    /// A file the run could do without but could not write.
+    warning: Option<String>,
 }
 
 /// Runs the session `start` makes (in `pool`) to `until`, into `out`: probes.csv kept up to
@@ -581,21 +611,50 @@ fn drive(
     let driven = pool.install(|| {
         let mut session = start().map_err(bad)?;
         // Written now: a folder that cannot take files fails here, before the run.
-        let probes = ProbesFile::create(&out.join("probes.csv"), &session)
+        let mut probes = ProbesFile::create(&out.join("probes.csv"), &session)
             .map_err(|e| bad(format!("cannot write into {}: {e}", out.display())))?;
         let mut checkpoints = CheckpointWriter::new(out, checkpoint_every, &session);
-        let stop = session.run_to(until, &mut (&mut bar, (extra, (probes, &mut checkpoints))));
+        let stop = session.run_to(
+            until,
+            &mut (&mut bar, (&mut *extra, (&mut probes, &mut checkpoints))),
+        );
+        let mut summary = session.summary(&stop);
+        if let Some(f) = &mut summary.failure
+            && f.contains("cannot ")
+        {
+            // A file could not be written (most often a full disk): say when, and how much room
+            // the run's files take.
+            *f = format!(
+                "at t = {:.6} s: {f}; the run needs about {} free in {}",
+                session.sim().t,
+                space_needed(&session, &probes, until, extra.bytes_needed()),
+                out.display()
+            );
+        }
         Ok(Driven {
-            summary: session.summary(&stop),
+            summary,
             series: session.series().clone(),
             checkpoint: checkpoints.written().map(|(p, b)| (p.to_path_buf(), b)),
+            probes_complete: probes.complete(&session),
+            warning: checkpoints.warning().map(str::to_string),
         })
     });
     bar.finish();
     let driven = driven?;
-    write_results(out, &driven.series, &driven.summary)
-        .map_err(|e| (1, format!("cannot write results to {}: {e}", out.display())))?;
+    // probes.csv holds every sample already (appended as the run went): rewriting it would need
+    // room for a second copy, which a full disk does not have.
+    let written = if driven.probes_complete {
+        write_summary(out, &driven.summary)
+    } else {
+        write_results(out, &driven.series, &driven.summary)
+    };
+    written.map_err(|e| (1, format!("cannot write results to {}: {e}", out.display())))?;
     report(&driven.summary);
+    if let Some(w) = &driven.warning {
+        say(format!(
+            "warning: {w}; a failed health check would have left no checkpoint"
+        ));
+    }
     say(format!(
         "wrote {0}/probes.csv and {0}/run.json",
         out.display()
@@ -609,6 +668,27 @@ fn drive(
         ));
     }
     Ok(driven)
+}
+
+/// Roughly the room a run's own files take: the last healthy state (twice, while a new one
+/// replaces the old), probes.csv at its end, run.json, and `frames` for the frame and particle
+/// files.
+fn space_needed(session: &Session, probes: &ProbesFile, until: f64, frames: u64) -> String {
+    let state = CheckpointWriter::size(session);
+    let interval = session.case().spec.time.output_interval;
+    let rows = (until / interval).ceil() + 1.0;
+    let csv = (probes.bytes_per_row() * rows) as u64;
+    let total = 2 * state + csv + frames + 4096;
+    let frames = match frames {
+        0 => String::new(),
+        f => format!(", {} for the frame and particle files", human_bytes(f)),
+    };
+    format!(
+        "{} ({} for each copy of the last healthy state or a checkpoint, {} for probes.csv{frames})",
+        human_bytes(total),
+        human_bytes(state),
+        human_bytes(csv)
+    )
 }
 
 fn human_bytes(b: u64) -> String {
@@ -636,6 +716,7 @@ fn run(
     let mut writer = FrameWriter::new(&case, until, &out, extras).map_err(bad)?;
     let pool = thread_pool(threads)?;
     make_dir(&out)?;
+    let _held = hold_folder(&out, true)?;
     for dir in writer.folders() {
         make_dir(&dir)?;
     }
@@ -661,6 +742,13 @@ fn resume(
     threads: Option<&str>,
 ) -> Result<ExitCode, Failure> {
     positive_seconds("--checkpoint-every", checkpoint_every).map_err(bad)?;
+    if !dir.is_dir() {
+        return Err(bad(format!(
+            "{} is not a folder: resume takes the output folder of a run",
+            dir.display()
+        )));
+    }
+    let _held = hold_folder(dir, false)?;
     let path = dir.join(sphlab::checkpoint::FILE);
     let bytes = std::fs::read(&path).map_err(|e| {
         bad(format!(
@@ -708,6 +796,7 @@ fn resume(
 fn render(case: &Case, opts: &RenderOptions, threads: Option<&str>) -> Result<ExitCode, Failure> {
     let pool = thread_pool(threads)?;
     writable(&opts.out)?;
+    let _held = hold_folder(&opts.out, true)?;
     announce(case, opts.until, pool.current_num_threads());
     let mut bar = Progress::new(opts.until);
     let rendered = pool.install(|| pipeline::render(case, opts, &mut bar));
@@ -800,6 +889,8 @@ fn study(
             threads: threads.map_or(1, |_| pool.current_num_threads()),
             cache: Some(&cache_dir),
         };
+        make_dir(dir)?;
+        let _held = hold_folder(dir, true)?;
         let written = jobs::emit(&plan, dir, &opts).map_err(|e| (1, e))?;
         for p in &written {
             say(format!("wrote {}", p.display()));
@@ -812,9 +903,13 @@ fn study(
         return Ok(ExitCode::SUCCESS);
     }
     let out = out.unwrap_or_else(|| Path::new("out").join(format!("study_{}", case.name())));
-    if !matches!(mode, StudyMode::Only(_)) {
-        writable(&out)?;
-    }
+    let _held = match mode {
+        StudyMode::Only(_) => None,
+        _ => {
+            writable(&out)?;
+            Some(hold_folder(&out, true)?)
+        }
+    };
     let code_version = cache::code_version().unwrap_or_else(|(version, why)| {
         say(format!(
             "warning: {why}; the cache tells builds of {version} apart by version only"
@@ -973,6 +1068,7 @@ fn compare(
         .map_err(bad)?;
     let pool = thread_pool(threads)?;
     writable(&opts.out)?;
+    let _held = hold_folder(&opts.out, true)?;
     let code_version = cache::code_version().unwrap_or_else(|(version, why)| {
         say(format!(
             "warning: {why}; the cache tells builds of {version} apart by version only"
@@ -1138,6 +1234,9 @@ fn report(s: &RunSummary) {
         s.particle_steps_per_second / 1e6,
         100.0 * s.max_density_error
     ));
+    if let Some(left) = s.left_tank.sentence() {
+        say(left);
+    }
 }
 
 fn fail(code: u8, message: &str) -> ExitCode {

@@ -43,7 +43,11 @@ pub struct RunSummary {
     /// Where and when `max_density_error` was reached.
     pub worst_density: WorstDensity,
     pub mass_start: f64,
+    /// The water in the tank at the end: mass_start less what left the tank.
     pub mass_end: f64,
+    /// The water that left an open tank over its walls (physics: it is no longer simulated).
+    #[serde(default)]
+    pub left_tank: LeftTank,
     /// Fluid particles outside the tank or inside an obstacle at the end.
     pub particles_outside: usize,
     /// (Water + air particles) × steps / wall-clock seconds.
@@ -66,6 +70,36 @@ pub struct RunSummary {
     pub version: String,
 }
 
+/// Water that left an open tank over the top of its walls, and was dropped from the solver.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct LeftTank {
+    pub particles: u64,
+    /// Their mass [kg per metre of depth], and as a fraction of the water at the start.
+    pub mass: f64,
+    pub fraction: f64,
+    pub over_left_wall: u64,
+    pub over_right_wall: u64,
+    /// When the first and the last particle left [s] (None if none did).
+    pub first_t: Option<f64>,
+    pub last_t: Option<f64>,
+}
+
+impl LeftTank {
+    /// The end-of-run line's words for it; None if no water left.
+    pub fn sentence(&self) -> Option<String> {
+        let (first, last) = (self.first_t?, self.last_t?);
+        Some(format!(
+            "{} particles ({:.3} kg/m, {:.3}% of the water) left the tank over its walls between \
+             t = {first:.3} and {last:.3} s, {} over the left wall and {} over the right",
+            self.particles,
+            self.mass,
+            100.0 * self.fraction,
+            self.over_left_wall,
+            self.over_right_wall
+        ))
+    }
+}
+
 /// The particle that reached `max_density_error`: signed ρ/ρ0 − 1 (tension < 0), its id, where
 /// and when.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -84,22 +118,29 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 
 /// Writes what `write` produces to `path` through a temporary file in the same folder, buffered,
 /// so that a large file streams to disk without being assembled in memory. Returns its size.
+/// The temporary file is this process's own (two processes writing one path never mix their
+/// bytes) and is removed if anything fails, a full disk included: the file at `path` is then the
+/// one that was there before.
 pub fn write_atomic_with(
     path: &Path,
     write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
 ) -> std::io::Result<u64> {
     let mut tmp_name = path.file_name().unwrap_or_default().to_os_string();
-    tmp_name.push(".tmp");
+    tmp_name.push(format!(".{}.tmp", std::process::id()));
     let tmp = path.with_file_name(tmp_name);
-    let size = {
+    let written = (|| {
         let mut f = std::io::BufWriter::with_capacity(1 << 16, std::fs::File::create(&tmp)?);
         write(&mut f)?;
         let f = f.into_inner().map_err(|e| e.into_error())?;
         f.sync_all()?;
-        f.metadata()?.len()
-    };
-    std::fs::rename(&tmp, path)?;
-    Ok(size)
+        let size = f.metadata()?.len();
+        std::fs::rename(&tmp, path)?;
+        Ok(size)
+    })();
+    if written.is_err() {
+        std::fs::remove_file(&tmp).ok();
+    }
+    written
 }
 
 /// `t` then one column per probe; values in SI units, printed with round-trip precision.
@@ -139,6 +180,11 @@ pub fn write_results(
 ) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
     write_atomic(&dir.join("probes.csv"), probes_csv(series).as_bytes())?;
+    write_summary(dir, summary)
+}
+
+/// Writes run.json into `dir`.
+pub fn write_summary(dir: &Path, summary: &RunSummary) -> std::io::Result<()> {
     let json = serde_json::to_string_pretty(summary).map_err(std::io::Error::other)?;
     write_atomic(&dir.join("run.json"), json.as_bytes())
 }

@@ -421,3 +421,61 @@ fn a_bad_study_table_names_the_file_and_the_field() {
     assert_eq!(code, 2);
     assert!(stderr.contains("study.end"), "{stderr}");
 }
+
+/// Two jobs storing the same cache entry at once (as GNU parallel may run them) leave one job's
+/// whole entry, never one's probes.csv with the other's run.json; a reader meanwhile sees no
+/// entry or a whole one.
+#[test]
+fn jobs_storing_one_cache_entry_at_once_never_mix_it() {
+    let dir = scratch("cache_race");
+    let case = common::load("still_water").with_dx(0.02).unwrap();
+    let out = sphlab::run::Session::start(case).run_to_end(0.01, &mut ());
+    let key = cache::Key::new("v", "case", 0.02, 0.01, "");
+    let entry = key.dir(&dir, "still_water");
+    // Job j's run: its steps and its first probe value say j.
+    let job = |j: usize| {
+        let (mut series, mut summary) = (out.series.clone(), out.summary.clone());
+        series.values[0][0] = j as f64;
+        summary.steps = j as u64;
+        (series, summary)
+    };
+    let whole = |c: &cache::Cached| c.summary.steps as f64 == c.series.values[0][0];
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    std::thread::scope(|s| {
+        let reader = s.spawn(|| {
+            let mut hits = 0;
+            while !stop.load(Ordering::Relaxed) {
+                if let Some(c) = cache::load(&entry, &key) {
+                    assert!(whole(&c), "a mixed entry was read");
+                    hits += 1;
+                }
+            }
+            hits
+        });
+        let writers: Vec<_> = (1..=2)
+            .map(|j| {
+                let (series, summary) = job(j);
+                let (entry, key) = (&entry, &key);
+                s.spawn(move || {
+                    for _ in 0..30 {
+                        cache::store(entry, key, &series, &summary, &[]).unwrap();
+                    }
+                })
+            })
+            .collect();
+        for w in writers {
+            w.join().unwrap();
+        }
+        stop.store(true, Ordering::Relaxed);
+        assert!(reader.join().unwrap() > 0, "the reader never saw an entry");
+    });
+    let last = cache::load(&entry, &key).expect("an entry stands");
+    assert!(whole(&last));
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name())
+        .collect();
+    assert_eq!(left.len(), 1, "temporary entries left: {left:?}");
+    std::fs::remove_dir_all(dir).ok();
+}

@@ -106,6 +106,8 @@ pub struct FrameWriter {
     /// The same for the air particles (empty without `air`).
     air_pvd: Vec<(f64, String)>,
     written: usize,
+    /// Bytes of those files.
+    bytes: u64,
     /// Time spent drawing and writing, to report what the files cost the run.
     busy: Duration,
 }
@@ -132,6 +134,7 @@ impl FrameWriter {
             bodies_pvd: Vec::new(),
             air_pvd: Vec::new(),
             written: 0,
+            bytes: 0,
             busy: Duration::ZERO,
         })
     }
@@ -171,6 +174,7 @@ impl FrameWriter {
             save_png(&frame::frame(&snap, &style), &path)
                 .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
             self.written += 1;
+            self.bytes += file_size(&path);
         }
         if at(&self.vtk_times) {
             if self.pvd.is_empty() {
@@ -182,6 +186,7 @@ impl FrameWriter {
             let path = self.out.join(&name);
             write_atomic(&path, vtk::vtp(&snap).as_bytes())
                 .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            self.bytes += file_size(&path);
             if !snap.moving_walls.is_empty() {
                 let bodies = format!("vtk/bodies_{:05}.vtp", self.pvd.len());
                 let path = self.out.join(&bodies);
@@ -212,6 +217,10 @@ impl FrameWriter {
     }
 }
 
+fn file_size(path: &Path) -> u64 {
+    std::fs::metadata(path).map_or(0, |m| m.len())
+}
+
 impl Observer for FrameWriter {
     fn times(&self) -> Vec<f64> {
         let mut t = self.frame_times.clone();
@@ -224,5 +233,12 @@ impl Observer for FrameWriter {
         let result = self.write(session);
         self.busy += started.elapsed();
         result
+    }
+
+    /// The files so far, scaled to all the frame and particle files the run will write (or,
+    /// before the first is written, nothing known).
+    fn bytes_needed(&self) -> u64 {
+        let planned = self.frame_times.len() + self.vtk_times.len();
+        (self.bytes as f64 / self.written.max(1) as f64 * planned as f64) as u64
     }
 }

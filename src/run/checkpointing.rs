@@ -57,6 +57,28 @@ impl CheckpointWriter {
         self.written.map(|bytes| (self.path.as_path(), bytes))
     }
 
+    /// Why the last healthy state could not be kept, if it could not.
+    pub fn warning(&self) -> Option<&str> {
+        self.healthy_error.as_deref()
+    }
+
+    /// The size of `session`'s checkpoint [bytes], measured by streaming it to nowhere.
+    pub fn size(session: &Session) -> u64 {
+        struct Count(u64);
+        impl std::io::Write for Count {
+            fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+                self.0 += b.len() as u64;
+                Ok(b.len())
+            }
+            fn flush(&mut self) -> std::io::Result<()> {
+                Ok(())
+            }
+        }
+        let mut count = Count(0);
+        session.checkpoint_view().write_to(&mut count).ok();
+        count.0
+    }
+
     fn write(&mut self, c: &CheckpointView) -> Result<(), String> {
         let size = write_atomic_with(&self.path, |f| c.write_to(f))
             .map_err(|e| format!("cannot write {}: {e}", self.path.display()))?;

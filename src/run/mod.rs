@@ -19,7 +19,7 @@ pub use probes_file::ProbesFile;
 use crate::case::Case;
 use crate::checkpoint::{Checkpoint, CheckpointView};
 use crate::health::Health;
-use crate::output::{RunSummary, WorstDensity};
+use crate::output::{LeftTank, RunSummary, WorstDensity};
 use crate::probes::{ProbeSeries, ProbeSet};
 use crate::sph::Simulation;
 use crate::util::sys;
@@ -378,6 +378,19 @@ impl Session {
             },
             mass_start: self.mass_start,
             mass_end: sim.fluid.mass * sim.fluid.len() as f64,
+            left_tank: {
+                let l = sim.departures();
+                let mass = sim.fluid.mass * l.particles as f64;
+                LeftTank {
+                    particles: l.particles,
+                    mass,
+                    fraction: mass / self.mass_start,
+                    over_left_wall: l.over_left,
+                    over_right_wall: l.particles - l.over_left,
+                    first_t: (l.particles > 0).then_some(l.first),
+                    last_t: (l.particles > 0).then_some(l.last),
+                }
+            },
             particles_outside,
             // Water and air particles: both are stepped and both cost pair sums.
             particle_steps_per_second: (sim.fluid.len() + air_particles) as f64 * sim.steps as f64

@@ -30,6 +30,12 @@ pub trait Observer {
     }
 
     /// Once, when [`Session::run_to`] stops.
+    /// Roughly how many bytes of files it will have written by the run's end (for the message of
+    /// a full disk); 0 for an observer that writes none.
+    fn bytes_needed(&self) -> u64 {
+        0
+    }
+
     fn stopped(&mut self, _: &Session, _: &Stop) -> Result<(), String> {
         Ok(())
     }
@@ -61,6 +67,10 @@ impl<A: Observer, B: Observer> Observer for (A, B) {
         a.and(self.1.observe(s))
     }
 
+    fn bytes_needed(&self) -> u64 {
+        self.0.bytes_needed() + self.1.bytes_needed()
+    }
+
     fn stopped(&mut self, s: &Session, stop: &Stop) -> Result<(), String> {
         let a = self.0.stopped(s, stop);
         a.and(self.1.stopped(s, stop))
@@ -80,6 +90,10 @@ impl<O: Observer + ?Sized> Observer for &mut O {
     fn observe(&mut self, s: &Session) -> Result<(), String> {
         (**self).observe(s)
     }
+    fn bytes_needed(&self) -> u64 {
+        (**self).bytes_needed()
+    }
+
     fn stopped(&mut self, s: &Session, stop: &Stop) -> Result<(), String> {
         (**self).stopped(s, stop)
     }

@@ -23,7 +23,9 @@ use super::neighbours::{
     CellGrid, Extent, NeighbourState, NeighbourView, Neighbourhood, permute, permute_ids,
     permute_pair,
 };
-use super::particles::{Fluid, ParticleArrays, ParticleArraysView, Rates, WallState, Walls};
+use super::particles::{
+    Departures, Exit, Fluid, ParticleArrays, ParticleArraysView, Rates, WallState, Walls,
+};
 use super::scheme::{self, DensitySums, Isa, Scheme};
 use super::timing::{Phase, PhaseTimes, StepClock};
 use glam::DVec2;
@@ -92,6 +94,8 @@ pub struct SolverState {
     pub air: TrappedAirState,
     /// The air particles (with the `air` effect).
     pub air_phase: Option<AirPhaseState>,
+    /// The water that has left an open tank.
+    pub left: Departures,
 }
 
 /// [`SolverState`] borrowed, from a running simulation or a saved state: what a checkpoint writes.
@@ -107,6 +111,7 @@ pub struct SolverView<'a> {
     pub air_labels: &'a [u32],
     pub air_a0: &'a [f64],
     pub air_phase: Option<AirPhaseView<'a>>,
+    pub left: Departures,
 }
 
 impl SolverView<'_> {
@@ -125,6 +130,7 @@ impl SolverView<'_> {
                 a0: self.air_a0.to_vec(),
             },
             air_phase: self.air_phase.map(|a| a.to_state()),
+            left: self.left,
         }
     }
 }
@@ -142,6 +148,7 @@ impl SolverState {
             air_labels: &self.air.labels,
             air_a0: &self.air.a0,
             air_phase: self.air_phase.as_ref().map(AirPhaseState::view),
+            left: self.left,
         }
     }
 }
@@ -179,6 +186,9 @@ pub struct Simulation {
     air: Option<TrappedAir>,
     /// The air particles, with the `air` effect.
     air_phase: Option<AirPhase>,
+    /// Where water leaves the tank (nowhere for a closed one), and what has.
+    exit: Exit,
+    left: Departures,
 }
 
 impl Simulation {
@@ -227,6 +237,13 @@ impl Simulation {
             Opening::Closed
         } else {
             Opening::Top
+        };
+        // Water leaves a tank with neither a roof nor the air particles' lid over its walls.
+        let exit = if config.roof || config.effects.air.is_some() {
+            Exit::NONE
+        } else {
+            let [left, right, _, top] = config.tank;
+            Exit { left, right, top }
         };
         let reach = (4.0 * config.h * config.h).sqrt();
         let air = config
@@ -277,6 +294,8 @@ impl Simulation {
             walls_at_build: Vec::new(),
             air,
             air_phase,
+            exit,
+            left: Departures::NONE,
         };
         sim.rebuild_neighbours();
         sim.forces();
@@ -298,6 +317,7 @@ impl Simulation {
             air_labels: self.air.as_ref().map_or(&[], |a| &a.map().labels),
             air_a0: self.air.as_ref().map_or(&[], |a| a.a0()),
             air_phase: self.air_phase.as_ref().map(AirPhase::view),
+            left: self.left,
         }
     }
 
@@ -309,13 +329,20 @@ impl Simulation {
     /// Takes up a state saved from a simulation of the same case (same particle count); the
     /// next step is then the one the saved run would have taken.
     pub fn restore(&mut self, s: SolverState) -> Result<(), String> {
-        if s.fluid.len() != self.fluid.len() || !s.fluid.consistent() {
+        if s.fluid.len() as u64 + s.left.particles != self.fluid.len() as u64
+            || !s.fluid.consistent()
+        {
             return Err(format!(
-                "the checkpoint holds {} fluid particles, the case sets up {}",
+                "the checkpoint holds {} fluid particles ({} more left the tank), the case sets up {}",
                 s.fluid.len(),
+                s.left.particles,
                 self.fluid.len()
             ));
         }
+        self.left = s.left;
+        let n = s.fluid.len();
+        self.fluid.p_term.truncate(n);
+        self.density_sums.truncate(n);
         s.fluid.restore_into(&mut self.fluid, &mut self.rates);
         (self.t, self.dt, self.steps) = (s.t, s.dt, s.steps);
         self.max_speed = s.max_speed;
@@ -516,9 +543,14 @@ impl Simulation {
         self.forces_with(clock);
         // Kick and second half drift in one pass, measuring |v|² and |a|² for the next dt, and
         // how far the particles have moved since the neighbour lists were built.
-        let (max_v2, max_a2) = self.fluid.kick_and_drift(&self.rates.acc, &mut self.nb, dt);
+        let (max_v2, max_a2, out) =
+            self.fluid
+                .kick_and_drift(&self.rates.acc, &mut self.nb, dt, self.exit);
         if let Some(gas) = &mut self.air_phase {
             gas.kick_and_drift(dt);
+        }
+        if out {
+            self.remove_departed();
         }
         self.relax_velocities(dt);
         self.t += half;
@@ -575,6 +607,31 @@ impl Simulation {
         if let Some(gas) = &mut self.air_phase {
             gas.drift_half(half);
         }
+    }
+
+    /// Drops the particles that have left the tank over its walls from the solver, counting them
+    /// and the energy they carry away; the lists are rebuilt without them.
+    fn remove_departed(&mut self) {
+        let (exit, g) = (self.exit, self.body.gravity);
+        let t = self.t + 0.5 * self.dt;
+        let f = &self.fluid;
+        for i in (0..f.len()).filter(|&i| exit.passed(f.pos[i])) {
+            let l = &mut self.left;
+            l.particles += 1;
+            l.over_left += u64::from(f.pos[i].x < exit.left);
+            l.energy += f.mass * (0.5 * f.vel[i].length_squared() - g.dot(f.pos[i]));
+            l.first = if l.first.is_nan() { t } else { l.first };
+            l.last = t;
+        }
+        let pos = self.fluid.pos.clone();
+        self.fluid.remove(&mut self.rates, |i| exit.passed(pos[i]));
+        self.density_sums.truncate(self.fluid.len());
+        self.rebuild_neighbours();
+    }
+
+    /// The water that has left the tank so far.
+    pub fn departures(&self) -> Departures {
+        self.left
     }
 
     /// The declared `particle` effects (a damping zone) act on the velocities just kicked.

@@ -17,6 +17,6 @@ pub mod walls;
 pub use config::SolverConfig;
 pub use integrator::{DensityExtreme, MemoryUse, RunStats, Simulation, SolverState, SolverView};
 pub use kernel::KernelKind;
-pub use particles::{Fluid, Walls};
+pub use particles::{Departures, Fluid, Walls};
 pub use scheme::Isa;
 pub use timing::{Phase, PhaseTimes};

@@ -52,11 +52,18 @@ impl Fluid {
     }
 
     /// The kick v ← v + dt a and the second half drift x ← x + dt/2 v of one set of particles, in
-    /// one pass, measuring the largest |v|² and |a|² (for the next dt) and the displacements.
-    pub fn kick_and_drift(&mut self, acc: &[DVec2], nb: &mut Neighbourhood, dt: f64) -> (f64, f64) {
+    /// one pass, measuring the largest |v|² and |a|² (for the next dt) and the displacements, and
+    /// whether a particle went out over the top of the tank's walls (see [`Exit`]).
+    pub fn kick_and_drift(
+        &mut self,
+        acc: &[DVec2],
+        nb: &mut Neighbourhood,
+        dt: f64,
+        exit: Exit,
+    ) -> (f64, f64, bool) {
         let half = 0.5 * dt;
         let Fluid { pos, vel, .. } = self;
-        let (max_v2, max_a2, moved) = pos
+        let (max_v2, max_a2, moved, out) = pos
             .par_iter_mut()
             .zip(vel.par_iter_mut())
             .zip(acc.par_iter())
@@ -66,15 +73,87 @@ impl Fluid {
                 let step = half * *v;
                 *x += step;
                 *d += step.as_vec2();
-                (v.length_squared(), a.length_squared(), Extent::of(*d))
+                let out = exit.passed(*x);
+                (v.length_squared(), a.length_squared(), Extent::of(*d), out)
             })
             .reduce(
-                || (0.0, 0.0, Extent::EMPTY),
-                |a, b| (a.0.max(b.0), a.1.max(b.1), Extent::merge(a.2, b.2)),
+                || (0.0, 0.0, Extent::EMPTY, false),
+                |a, b| {
+                    let moved = Extent::merge(a.2, b.2);
+                    (a.0.max(b.0), a.1.max(b.1), moved, a.3 || b.3)
+                },
             );
         nb.moved(moved);
-        (max_v2, max_a2)
+        (max_v2, max_a2, out)
     }
+
+    /// Removes the particles for which `gone` holds, keeping the others in their order, from the
+    /// set and from `rates`. Sequential: the same on any number of threads.
+    pub fn remove(&mut self, rates: &mut Rates, gone: impl Fn(usize) -> bool) {
+        let keep: Vec<bool> = (0..self.len()).map(|i| !gone(i)).collect();
+        fn retain<T>(v: &mut Vec<T>, keep: &[bool]) {
+            let mut k = keep.iter();
+            v.retain(|_| *k.next().expect("one flag per particle"));
+        }
+        retain(&mut self.pos, &keep);
+        retain(&mut self.vel, &keep);
+        retain(&mut self.rho, &keep);
+        retain(&mut self.p_term, &keep);
+        retain(&mut self.id, &keep);
+        retain(&mut rates.acc, &keep);
+        retain(&mut rates.drho, &keep);
+    }
+}
+
+/// Where water leaves a tank that has no roof: over the top of one of its side walls. A particle
+/// above the walls' top and beyond a wall's inner face has left the tank (it flies over the wall,
+/// or lies on its top): physics, not a numerical failure. One that goes through a wall below its
+/// top stays a failure of the health check.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Exit {
+    /// The side walls' inner faces [m].
+    pub left: f64,
+    pub right: f64,
+    /// The walls' top [m]; ∞ for a closed tank, which no water leaves.
+    pub top: f64,
+}
+
+impl Exit {
+    /// A closed tank.
+    pub const NONE: Exit = Exit {
+        left: f64::NEG_INFINITY,
+        right: f64::INFINITY,
+        top: f64::INFINITY,
+    };
+
+    /// Whether a particle at `x` has left the tank.
+    #[inline(always)]
+    pub fn passed(&self, x: DVec2) -> bool {
+        x.y > self.top && (x.x < self.left || x.x > self.right)
+    }
+}
+
+/// The water that has left the tank over its walls so far (see [`Exit`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Departures {
+    pub particles: u64,
+    /// Of those, how many went over the left wall (the others over the right one).
+    pub over_left: u64,
+    /// Their kinetic + potential energy when they left, Σ m (|v|²/2 − g·x) [J per metre].
+    pub energy: f64,
+    /// When the first and the last left [s] (NaN before any has).
+    pub first: f64,
+    pub last: f64,
+}
+
+impl Departures {
+    pub const NONE: Departures = Departures {
+        particles: 0,
+        over_left: 0,
+        energy: 0.0,
+        first: f64::NAN,
+        last: f64::NAN,
+    };
 }
 
 /// Time derivatives of the fluid state, from one force evaluation.

@@ -718,7 +718,7 @@ impl DensitySums {
 /// Pairs a vector of the lockstep loops holds: four f64 under AVX2 (two under SSE2, which four
 /// divides). [`CHUNK`] is a whole number of them.
 const LANES: usize = 4;
-const _: () = assert!(CHUNK % LANES == 0);
+const _: () = assert!(CHUNK.is_multiple_of(LANES));
 
 /// A distance beyond any kernel's support [m], for the padding of [`Gathered::pad`].
 const FAR: f64 = 1.0e3;

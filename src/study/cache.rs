@@ -92,7 +92,9 @@ pub fn load(dir: &Path, key: &Key) -> Option<Cached> {
     Some(Cached { series, summary })
 }
 
-/// Stores a finished run and its snapshots; key.txt goes last so that it marks a complete entry.
+/// Stores a finished run and its snapshots as a whole entry: written into a folder of this
+/// process's own, then renamed into place, so that a reader (or another job of the same run,
+/// under GNU parallel) sees no entry or a complete one, never two runs' files mixed.
 pub fn store(
     dir: &Path,
     key: &Key,
@@ -100,11 +102,41 @@ pub fn store(
     summary: &RunSummary,
     frames: &[Snapshot],
 ) -> std::io::Result<()> {
-    write_results(dir, series, summary)?;
-    for snap in frames {
-        write_atomic(&dir.join(snapshot_file(snap.t)), &snap.to_bytes())?;
+    // This writer's own names beside the entry: the process and, within it, the call.
+    static CALLS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let name = dir.file_name().unwrap_or_default().to_string_lossy();
+    let aside =
+        |tag: &str| dir.with_file_name(format!(".{name}.{}.{call}.{tag}", std::process::id()));
+    let tmp = aside("tmp");
+    std::fs::remove_dir_all(&tmp).ok();
+    let written = write_results(&tmp, series, summary)
+        .and_then(|()| {
+            for snap in frames {
+                write_atomic(&tmp.join(snapshot_file(snap.t)), &snap.to_bytes())?;
+            }
+            write_atomic(&tmp.join("key.txt"), key.text.as_bytes())
+        })
+        .and_then(|()| match std::fs::rename(&tmp, dir) {
+            Ok(()) => Ok(()),
+            // An entry is there already: an earlier one of this run without the frames now
+            // wanted, or another job's. Moved aside, then replaced.
+            Err(_) => {
+                let old = aside("old");
+                std::fs::rename(dir, &old).ok();
+                let moved = std::fs::rename(&tmp, dir);
+                std::fs::remove_dir_all(&old).ok();
+                moved
+            }
+        });
+    if written.is_err() {
+        std::fs::remove_dir_all(&tmp).ok();
+        // Another job of the same run put its whole entry there in the meantime: that is as good.
+        if load(dir, key).is_some() {
+            return Ok(());
+        }
     }
-    write_atomic(&dir.join("key.txt"), key.text.as_bytes())
+    written
 }
 
 fn snapshot_file(t: f64) -> String {

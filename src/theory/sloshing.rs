@@ -102,7 +102,7 @@ impl LinearSloshing {
 
     /// Cosine-series coefficient c_n of (x − L/2) on [0, L].
     fn wall_coefficient(&self, n: usize) -> f64 {
-        if n % 2 == 0 {
+        if n.is_multiple_of(2) {
             0.0
         } else {
             -4.0 * self.length / (n as f64 * PI).powi(2)

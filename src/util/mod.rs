@@ -1,8 +1,9 @@
 //! Small pure helpers that several layers share and that know nothing of SPH: statistics,
-//! sampled grids and their iso-lines, what the operating system reports about this process, and
+//! the lock that keeps one run per output folder, sampled grids and their iso-lines, what the operating system reports about this process, and
 //! the parsing of command-line lists.
 
 pub mod args;
+pub mod folder_lock;
 pub mod grid;
 pub mod stats;
 pub mod sys;

@@ -14,7 +14,7 @@ use crate::sph::neighbours::{
     NeighbourLists, NeighbourState, NeighbourView, Neighbourhood, permute, permute_ids,
     permute_pair,
 };
-use crate::sph::particles::{Fluid, ParticleArrays, ParticleArraysView, Rates, Walls};
+use crate::sph::particles::{Exit, Fluid, ParticleArrays, ParticleArraysView, Rates, Walls};
 use glam::DVec2;
 use rayon::prelude::*;
 use serde::Deserialize;
@@ -413,7 +413,10 @@ impl AirPhase {
 
     /// v ← v + dt a, then x ← x + dt/2 v.
     pub fn kick_and_drift(&mut self, dt: f64) {
-        let (max_v2, max_a2) = self.gas.kick_and_drift(&self.rates.acc, &mut self.nb, dt);
+        // The air is closed in by its lid: none leaves.
+        let (max_v2, max_a2, _) =
+            self.gas
+                .kick_and_drift(&self.rates.acc, &mut self.nb, dt, Exit::NONE);
         self.max_speed = max_v2.sqrt();
         self.max_acc2 = max_a2;
     }

@@ -289,7 +289,7 @@ impl TrappedAir {
         nb: &Neighbourhood,
         acc: &mut [DVec2],
     ) {
-        if step % u64::from(self.params.every) == 0 || self.map.labels.is_empty() {
+        if step.is_multiple_of(u64::from(self.params.every)) || self.map.labels.is_empty() {
             self.remap(spread, nb);
         } else {
             self.measure(spread, nb);
@@ -386,12 +386,12 @@ impl TrappedAir {
         let mut near = vec![false; map.nx * map.ny];
         let r = self.reach + map.cell.max_element();
         for k in 0..map.nx * map.ny {
-            if self.holds_air(map.labels[k]) {
-                if let Some((is, js)) = map.cells_near(map.centre(k), r) {
-                    for j in js {
-                        for i in is.clone() {
-                            near[j * map.nx + i] = true;
-                        }
+            if self.holds_air(map.labels[k])
+                && let Some((is, js)) = map.cells_near(map.centre(k), r)
+            {
+                for j in js {
+                    for i in is.clone() {
+                        near[j * map.nx + i] = true;
                     }
                 }
             }
