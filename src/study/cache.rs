@@ -6,8 +6,10 @@
 //! Each run lives in `<cache>/<case>_<hash>/` as the usual probes.csv and run.json plus key.txt,
 //! the text that was hashed, and, for `sphlab compare`, the snapshots it drew
 //! (`frame_t0.200.snap`: the frame times are then part of the key, since landing on them
-//! changes the steps). key.txt is written last and compared in full on reading, so a
-//! half-written entry or a hash collision reads as a miss, never as someone else's run.
+//! changes the steps). key.txt is compared in full on reading, so a hash collision reads as a
+//! miss, never as someone else's run. An entry is written whole in a folder of its own and then
+//! renamed into place; key.txt ends with a stamp unique to that writing, read again after the
+//! other files, so that a reader never takes files of two writings of one entry for one.
 
 use crate::output::RunSummary;
 use crate::output::{write_atomic, write_results};
@@ -82,15 +84,23 @@ pub struct Cached {
 
 /// The cached run for `key`, if there is a complete entry.
 pub fn load(dir: &Path, key: &Key) -> Option<Cached> {
-    let stored = std::fs::read_to_string(dir.join("key.txt")).ok()?;
-    if stored != key.text {
+    let stamped = std::fs::read_to_string(dir.join("key.txt")).ok()?;
+    let (text, _) = stamped.rsplit_once(STAMP)?;
+    if text != key.text {
         return None;
     }
     let series = parse_probes(&std::fs::read_to_string(dir.join("probes.csv")).ok()?)?;
     let summary =
         serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).ok()?).ok()?;
+    // The same entry throughout: a job that replaced it meanwhile wrote another stamp.
+    if std::fs::read_to_string(dir.join("key.txt")).ok()? != stamped {
+        return None;
+    }
     Some(Cached { series, summary })
 }
+
+/// What key.txt's last line begins with: the writer and its call, unique to each entry written.
+const STAMP: &str = "\n# entry written by ";
 
 /// Stores a finished run and its snapshots as a whole entry: written into a folder of this
 /// process's own, then renamed into place, so that a reader (or another job of the same run,
@@ -115,7 +125,12 @@ pub fn store(
             for snap in frames {
                 write_atomic(&tmp.join(snapshot_file(snap.t)), &snap.to_bytes())?;
             }
-            write_atomic(&tmp.join("key.txt"), key.text.as_bytes())
+            let nanos = std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_nanos());
+            let stamp = format!("process {}, call {call}, at {nanos}", std::process::id());
+            let stamped = format!("{}{STAMP}{stamp}\n", key.text);
+            write_atomic(&tmp.join("key.txt"), stamped.as_bytes())
         })
         .and_then(|()| match std::fs::rename(&tmp, dir) {
             Ok(()) => Ok(()),
