@@ -111,10 +111,12 @@ impl Case {
                 a.density * g * (self.air_lid().unwrap_or(top) - top)
             })
         };
-        for (k, b) in s.fluid_blocks.iter().enumerate() {
-            for p in lattice(b, dx) {
-                let earlier = s.fluid_blocks[..k].iter().any(|e| inside(e, p));
-                if earlier || solids.iter().any(|o| o.depth(p, 0.0) > 0.0) {
+        let domain = self.domain();
+        let blocks: Vec<Cells> = s.fluid_blocks.iter().map(|b| Cells::of(b, dx)).collect();
+        for (k, (b, cells)) in s.fluid_blocks.iter().zip(&blocks).enumerate() {
+            for (ij, p) in cells.points() {
+                let earlier = blocks[..k].iter().any(|e| e.holds(ij));
+                if earlier || too_close(&domain, p, dx) {
                     continue;
                 }
                 // Hydrostatic start, p = ρ0 g (y_top − y), so no pressure wave is launched at t = 0
@@ -127,11 +129,7 @@ impl Case {
             }
         }
         let walls = self.wall_particles(&solids);
-        let air = s
-            .effects
-            .air
-            .as_ref()
-            .map(|air| self.air_particles(air, &solids));
+        let air = s.effects.air.as_ref().map(|air| self.air_particles(air));
         let layers = self.wall_layers() as f64 * dx;
         let margin = DVec2::splat(layers + 2.0 * self.h());
         let config = SolverConfig {
@@ -154,10 +152,10 @@ impl Case {
     }
 
     /// Air particles on the lattice of the water, filling the tank up to the lid wherever there
-    /// is neither water nor a solid, at the air's hydrostatic density. A lattice point of the air
-    /// closer than dx/2 to a block of water is left out, so that the phases do not overlap
-    /// where a block does not lie on the lattice.
-    fn air_particles(&self, air: &crate::sph::effects::Air, solids: &[Solid]) -> Fluid {
+    /// is neither water nor a solid, at the air's hydrostatic density: the cells of the tank's
+    /// lattice that no block of water holds, so that the phases neither overlap nor leave a gap
+    /// whatever dx is.
+    fn air_particles(&self, air: &crate::sph::effects::Air) -> Fluid {
         let s = &self.spec;
         let dx = self.dx();
         let g = self.gravity();
@@ -171,15 +169,10 @@ impl Case {
             x: [0.0, s.tank.width],
             y: [0.0, lid],
         };
-        let margin = 0.5 * dx * (1.0 - 1e-9);
-        for p in lattice(&room, dx) {
-            let near_water = s.fluid_blocks.iter().any(|b| {
-                p.x > b.x[0] - margin
-                    && p.x < b.x[1] + margin
-                    && p.y > b.y[0] - margin
-                    && p.y < b.y[1] + margin
-            });
-            if near_water || solids.iter().any(|o| o.depth(p, 0.0) > 0.0) {
+        let domain = self.domain();
+        let water: Vec<Cells> = s.fluid_blocks.iter().map(|b| Cells::of(b, dx)).collect();
+        for (ij, p) in Cells::of(&room, dx).points() {
+            if water.iter().any(|b| b.holds(ij)) || too_close(&domain, p, dx) {
                 continue;
             }
             out.id.push(out.pos.len() as u32);
@@ -313,14 +306,90 @@ fn plate_faces(
     (pts, step * dx, sides)
 }
 
-fn inside(r: &RectSpec, p: DVec2) -> bool {
-    p.x > r.x[0] && p.x < r.x[1] && p.y > r.y[0] && p.y < r.y[1]
+/// The cells of the tank's lattice (spacing dx, from the tank's corner at the origin, so that the
+/// floor and the left wall lie dx/2 from the first particles) whose centres lie in a rectangle:
+/// columns `i` and rows `j` of the lattice. Every fluid block and the air take their particles
+/// from this one lattice, so that where two blocks meet, or the water meets the air, the
+/// particles keep dx apart whatever dx is: a block filled from its own corner with a rounded
+/// number of cells overlapped the next one by up to dx/2 where dx did not divide it (0.7 dx
+/// apart at the diving bell's y = 0.1 m with dx = 7.3 mm), or left a gap of 2 dx to the air.
+#[derive(Clone, Debug)]
+struct Cells {
+    i: std::ops::Range<i64>,
+    j: std::ops::Range<i64>,
+    /// Per axis, where the numbering starts and at which cell: (the block's corner, its first
+    /// cell) where the corner lies on the lattice, else (0, 0), the tank's corner.
+    x: (f64, i64),
+    y: (f64, i64),
+    dx: f64,
 }
 
-/// Cell centres of a square lattice of spacing dx starting at the rectangle's lower-left corner
-/// (as many whole cells as fit, rounded: the fluid blocks of the shipped cases divide exactly).
-fn lattice(r: &RectSpec, dx: f64) -> Vec<DVec2> {
-    grid(r, cells(r, dx), (dx, dx))
+impl Cells {
+    fn of(r: &RectSpec, dx: f64) -> Self {
+        // Cells whose centre (k + 1/2) dx lies in [lo, hi): a centre on an edge belongs to the
+        // block above or to the right of it, whichever block asks.
+        let first = |x: f64| (x / dx - 0.5 - 1e-9).ceil() as i64;
+        let (i, j) = (first(r.x[0])..first(r.x[1]), first(r.y[0])..first(r.y[1]));
+        // A corner on the lattice (as in every block of a dx that divides it) counts from the
+        // corner itself, as each block's own lattice did before: the same points to the bit.
+        let origin = |lo: f64, k: i64| {
+            if (k as f64 * dx - lo).abs() <= 1e-9 * dx {
+                (lo, k)
+            } else {
+                (0.0, 0)
+            }
+        };
+        Self {
+            x: origin(r.x[0], i.start),
+            y: origin(r.y[0], j.start),
+            i,
+            j,
+            dx,
+        }
+    }
+
+    fn holds(&self, (i, j): (i64, i64)) -> bool {
+        self.i.contains(&i) && self.j.contains(&j)
+    }
+
+    /// The cells and their centres, row by row.
+    fn points(&self) -> impl Iterator<Item = ((i64, i64), DVec2)> + '_ {
+        let at = |(lo, k0): (f64, i64), k: i64| lo + ((k - k0) as f64 + 0.5) * self.dx;
+        self.j.clone().flat_map(move |j| {
+            self.i
+                .clone()
+                .map(move |i| ((i, j), DVec2::new(at(self.x, i), at(self.y, j))))
+        })
+    }
+}
+
+/// Whether a lattice point cannot hold a particle: inside a solid, or in a corner cell, one whose
+/// centre lies within dx/2 of two faces (tank walls, the lid, solids), as where dx divides
+/// neither the tank's width nor the lid's height. Near one flat face the wall pushes a particle
+/// off at any distance below dx/2 (the sum over its wall particles outweighs the missing fluid
+/// neighbours: Adami et al. 2012's walls are fitted to the face). In a corner the two walls'
+/// particles are fitted each to its own length and stand askew around the cell, and the sum does
+/// not: with dx = 7.07 mm the diving bell's air particle 0.005 dx under the lid and 0.08 dx from
+/// the right wall was pushed out through the corner at 5.6 m/s within 0.5 ms. Leaving out one
+/// particle per corner costs little volume; leaving out a whole row along a face would not (the
+/// two-phase background pressure p_b would expand into the gap and release p_b ΔV of energy,
+/// Colagrossi & Landrini 2003), and keeping it is the lattice's own share of the domain.
+fn too_close(domain: &Domain, p: DVec2, dx: f64) -> bool {
+    if domain.solids.iter().any(|o| o.depth(p, 0.0) > 0.0) {
+        return true;
+    }
+    let half = 0.5 * dx * (1.0 - 1e-9);
+    let walls = [p.x, domain.width - p.x, p.y];
+    let mut faces = walls.iter().filter(|&&d| d < half).count();
+    if domain.roof && domain.height - p.y < half {
+        faces += 1;
+    }
+    faces += domain
+        .solids
+        .iter()
+        .filter(|o| o.depth(p, 0.0) > -half)
+        .count();
+    faces >= 2
 }
 
 /// A lattice that exactly fills the rectangle with spacings as close to dx as possible; returns
