@@ -255,3 +255,140 @@ fn fine_resolutions() {
         4.0,
     );
 }
+
+/// Issue 35's factors on each shipped case's own dx: 1/√2 to 2, with values in between.
+const DX_FACTORS: [f64; 8] = [
+    std::f64::consts::FRAC_1_SQRT_2,
+    1.0,
+    1.2,
+    1.3,
+    std::f64::consts::SQRT_2,
+    1.5,
+    1.7,
+    2.0,
+];
+
+/// The shipped cases: every file in cases/.
+fn shipped_cases() -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(common::root().join("cases"))
+        .unwrap()
+        .filter_map(|e| {
+            let path = e.unwrap().path();
+            let toml = path.extension().is_some_and(|x| x == "toml");
+            toml.then(|| path.file_stem().unwrap().to_string_lossy().into_owned())
+        })
+        .collect();
+    names.sort();
+    assert!(names.len() >= 10, "cases/ holds {names:?}");
+    names
+}
+
+/// The dx a refusal names ("use dx ≤ 5.0e-3 m", "use dx = 0.004"), if it names one.
+fn suggested_dx(message: &str) -> Option<f64> {
+    let rest = &message[message.find("use dx")? + "use dx".len()..];
+    let start = rest.find(|c: char| c.is_ascii_digit())?;
+    let number: String = rest[start..]
+        .chars()
+        .take_while(|c| c.is_ascii_digit() || matches!(c, '.' | 'e' | 'E' | '-' | '+'))
+        .collect();
+    number
+        .trim_end_matches(['.', 'e', 'E', '-', '+'])
+        .parse()
+        .ok()
+}
+
+/// Every shipped case at every factor of [`DX_FACTORS`] on its dx, to `until(case)`: each must
+/// run healthy to the end, or be refused before its first step by the case's validation with
+/// a message that names a dx the case takes. Prints one row per run; fails after the table
+/// with every combination that did neither.
+fn sweep(until: impl Fn(&Case) -> f64) {
+    let mut bad = Vec::new();
+    eprintln!(
+        "| case | dx factor | dx [m] | water + air particles | until [s] | reached [s] | max |ρ/ρ0 − 1| \
+         | dt_min/dt_start | outside at the end | max energy growth | wall time | health |"
+    );
+    for name in shipped_cases() {
+        let base = common::load(&name);
+        for factor in DX_FACTORS {
+            let dx = base.dx() * factor;
+            let tag = format!("{name} × {factor:.3} (dx = {dx:.6} m)");
+            let case = match base.clone().with_dx(dx) {
+                Ok(case) => case,
+                Err(e) => {
+                    let message = e.to_string();
+                    eprintln!("| {name} | {factor:.3} | {dx:.6} | refused: {message} |");
+                    match suggested_dx(&message) {
+                        Some(ok) if base.clone().with_dx(ok).is_ok() => {}
+                        Some(ok) => {
+                            bad.push(format!("{tag}: refused for dx = {ok}, which it names"))
+                        }
+                        None => {
+                            bad.push(format!("{tag}: refused without a dx that works: {message}"))
+                        }
+                    }
+                    continue;
+                }
+            };
+            let until = until(&case).min(case.spec.time.end);
+            let out = Session::start(case.clone()).run_to_end(until, &mut ());
+            let s = &out.summary;
+            eprintln!(
+                "| {name} | {factor:.3} | {dx:.6} | {} + {} | {until} | {:.3} | {:.2}% | {:.2} | {} | {:.3}% | {:.1} s | {} |",
+                s.fluid_particles,
+                out.sim.air_phase().map_or(0, |a| a.gas.len()),
+                s.sim_seconds,
+                100.0 * s.max_density_error,
+                s.dt_min / s.dt_start,
+                s.particles_outside,
+                100.0 * s.max_energy_growth,
+                s.wall_seconds,
+                s.failure.as_deref().unwrap_or("healthy")
+            );
+            let h = &case.spec.health;
+            if let Some(f) = &s.failure {
+                bad.push(format!("{tag}: failed mid-run: {f}"));
+            } else if (s.sim_seconds - until).abs() > 1e-9 {
+                bad.push(format!("{tag}: stopped at t = {} s", s.sim_seconds));
+            } else if s.max_density_error > h.density_band || s.max_energy_growth > h.energy_growth
+            {
+                bad.push(format!("{tag}: outside its health limits without stopping"));
+            } else if s.mass_start != s.mass_end {
+                bad.push(format!("{tag}: mass changed"));
+            }
+        }
+    }
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
+}
+
+#[test]
+fn every_case_at_every_dx_to_0_1s() {
+    // 0.1 s reaches every set-up's trouble (particles placed where the lattice did not fit,
+    // the fastest waves of the start) in about 2 minutes on 2 cores. The bell with air particles
+    // takes 17 times the steps (the air's 343 m/s): 0.05 s, where its set-up failures showed
+    // by t = 0.02 s.
+    sweep(|case| {
+        if case.spec.effects.air.is_some() {
+            0.05
+        } else {
+            0.1
+        }
+    });
+}
+
+#[test]
+#[ignore = "every case at every dx to 1 s: about an hour on 2 cores; run with --ignored"]
+fn every_case_at_every_dx_to_1s() {
+    sweep(|_| 1.0);
+}
+
+#[test]
+fn a_refusal_names_a_dx_the_sweep_can_check() {
+    // The sweep's check of a refusal, on one: the obstacle (24 mm wide) is thinner than 2 dx.
+    let e = common::load("dam_break_obstacle")
+        .with_dx(0.02)
+        .unwrap_err();
+    let ok = suggested_dx(&e.to_string()).expect("the refusal names a dx");
+    assert!(ok < 0.02, "{e}");
+    common::load("dam_break_obstacle").with_dx(ok).unwrap();
+    assert_eq!(suggested_dx("no number here: use dx wisely"), None);
+}
