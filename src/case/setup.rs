@@ -364,7 +364,8 @@ impl Cells {
 }
 
 /// Whether a lattice point cannot hold a particle: inside a solid, or in a corner cell, one whose
-/// centre lies within dx/2 of two faces (tank walls, the lid, solids), as where dx divides
+/// centre lies within dx/2 of a face across x and one across y (tank walls, the lid, fixed
+/// obstacles; plates, which are not rectangles, count as neither), as where dx divides
 /// neither the tank's width nor the lid's height. Near one flat face the wall pushes a particle
 /// off at any distance below dx/2 (the sum over its wall particles outweighs the missing fluid
 /// neighbours: Adami et al. 2012's walls are fitted to the face). In a corner the two walls'
@@ -379,17 +380,20 @@ fn too_close(domain: &Domain, p: DVec2, dx: f64) -> bool {
         return true;
     }
     let half = 0.5 * dx * (1.0 - 1e-9);
-    let walls = [p.x, domain.width - p.x, p.y];
-    let mut faces = walls.iter().filter(|&&d| d < half).count();
-    if domain.roof && domain.height - p.y < half {
-        faces += 1;
+    // Faces across x and across y within dx/2: a corner needs one of each. A face of a solid
+    // counts only beside it (not beyond its ends), so that two solids that meet in one flat face
+    // (the bell's side walls under its lid) make no corner.
+    let mut across_x = p.x < half || domain.width - p.x < half;
+    let mut across_y = p.y < half || (domain.roof && domain.height - p.y < half);
+    for o in &domain.solids {
+        if let Shape::Rect(r) = o.shape {
+            let out_x = (r.x[0] - p.x).max(p.x - r.x[1]);
+            let out_y = (r.y[0] - p.y).max(p.y - r.y[1]);
+            across_x |= (0.0..half).contains(&out_x) && out_y <= 0.0;
+            across_y |= (0.0..half).contains(&out_y) && out_x <= 0.0;
+        }
     }
-    faces += domain
-        .solids
-        .iter()
-        .filter(|o| o.depth(p, 0.0) > -half)
-        .count();
-    faces >= 2
+    across_x && across_y
 }
 
 /// A lattice that exactly fills the rectangle with spacings as close to dx as possible; returns
