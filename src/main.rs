@@ -888,6 +888,9 @@ fn study(
         )
     })?;
     println!("{}", analysis.markdown_table());
+    if let Some(aligned) = analysis.markdown_alignment_table() {
+        println!("{aligned}");
+    }
     println!("cost: {}", analysis.cost_sentence());
     for p in &written {
         say(format!("wrote {}", p.display()));

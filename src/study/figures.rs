@@ -1,5 +1,6 @@
 //! The study's two figures, drawn with the renderer's charts: error against wall-clock time
-//! (log–log, one point per run and error measure, each run labelled), and the probe curves of
+//! (log–log, one point per run and error measure, each run labelled; a surge front's distance
+//! after alignment in time is a measure of its own), and the probe curves of
 //! all runs over the experimental points or linear theory; with bubble probes, the entrapped air
 //! against the particle count.
 
@@ -78,6 +79,17 @@ pub fn cost_accuracy(a: &Analysis) -> Chart {
             &|e| e.band,
             t,
         );
+        if let Some(z) = target.aligned_at {
+            add(
+                format!(
+                    "{p}: aligned at Z = {z}, largest distance (mean of {} datasets)",
+                    target.datasets.len()
+                ),
+                Mark::Diamond,
+                &|e| e.aligned_mean(),
+                t,
+            );
+        }
         add(
             format!("{p}: difference to {reference}"),
             Mark::Triangle,

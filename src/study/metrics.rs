@@ -3,6 +3,12 @@
 //! probe that found no water) is skipped wherever it would enter a sum.
 
 use crate::theory::experiments::{band, interpolate};
+// The front's comparison without the experiments' time origin lives beside the datasets, so
+// that the render's front chart draws the same alignment the study reports.
+pub use crate::theory::experiments::{
+    FRONT_ALIGNED_AT, FrontMatch, aligned_max_distance, front_common_points, front_delay,
+    front_match, front_speed_ratio, time_at,
+};
 pub use crate::util::stats::fit_power_law;
 
 /// Root-mean-square distance from the simulated series to the data points. The simulation is
@@ -201,6 +207,104 @@ mod tests {
         assert_eq!(peak_in(&s, (0.5, 3.5)), Some((2.0, 0.6)));
         assert_eq!(peak_in(&s, (0.0, 10.0)), Some((4.0, 0.9)));
         assert_eq!(peak_in(&s, (5.0, 6.0)), None);
+    }
+
+    /// A front accelerating then running on, z = 1 + T²/2 up to T = 1 and 1.5 + (T − 1) after,
+    /// sampled every `step` from `t0`.
+    fn curved(t0: f64, t1: f64, step: f64) -> Vec<(f64, f64)> {
+        let n = ((t1 - t0) / step).round() as usize;
+        (0..=n)
+            .map(|k| t0 + k as f64 * step)
+            .map(|t| (t, if t < 1.0 { 1.0 + 0.5 * t * t } else { 0.5 + t }))
+            .collect()
+    }
+
+    #[test]
+    fn a_front_shifted_in_time_has_the_data_s_speed_and_that_delay() {
+        // The data: the curved front sampled every 0.25 from T = 0.3, as a digitisation is.
+        // The run: the same front 0.2 earlier, sampled every 0.001. At every Z the run is 0.2
+        // ahead, so its speed is the data's (to the interpolation of its dense samples), the
+        // delay at Z = 2 (on the straight part) is 0.2, and delayed by it the run lies on the
+        // data.
+        let data = curved(0.3, 3.3, 0.25);
+        let run: Vec<(f64, f64)> = curved(0.0, 3.5, 0.001)
+            .into_iter()
+            .map(|(t, z)| (t - 0.2, z))
+            .filter(|p| p.0 >= 0.0)
+            .collect();
+        let m = front_match(&run, &data, FRONT_ALIGNED_AT);
+        let r = m.speed_ratio.unwrap();
+        assert!((r - 1.0).abs() < 1e-4, "{r}");
+        assert!((m.delay.unwrap() - 0.2).abs() < 1e-9, "{m:?}");
+        assert!(m.aligned_max.unwrap() < 1e-4, "{m:?}");
+        // The run covers z = 1.02-4.0 (the curve from T = 0.2 to 3.5), every data point: each
+        // is paired with the time the run reaches it, 0.2 earlier.
+        let common = front_common_points(&run, &data);
+        assert_eq!(common.len(), data.len());
+        assert!(
+            common.iter().all(|p| (p.0 - p.1 - 0.2).abs() < 1e-4),
+            "{common:?}"
+        );
+        // Cut to z ≤ 2.5, the run covers only the data up to there.
+        let cut: Vec<(f64, f64)> = run.iter().copied().filter(|p| p.1 <= 2.5).collect();
+        let common = front_common_points(&cut, &data);
+        assert!(common.iter().all(|p| p.2 <= 2.5));
+        assert_eq!(common.len(), data.iter().filter(|p| p.1 <= 2.5).count());
+    }
+
+    #[test]
+    fn a_faster_front_reads_its_speed_ratio_and_the_gap_it_opens() {
+        // Data z = 0.8 + 1.1 T; run z = 0.8 + 1.375 T: 1.25 times as fast. At Z = 2 the data
+        // are at T = 1.2/1.1 and the run at 1.2/1.375, so ΔT is their difference; after it both
+        // pass through (1.2/1.1, 2) and part by 0.275 |T − 1.2/1.1|, largest at the data point
+        // furthest from there that the run also reaches (its last front is 0.8 + 1.375·2.4).
+        let data: Vec<(f64, f64)> = (0..=10)
+            .map(|k| 0.3 * k as f64)
+            .map(|t| (t, 0.8 + 1.1 * t))
+            .collect();
+        let run: Vec<(f64, f64)> = (0..=24)
+            .map(|k| 0.1 * k as f64)
+            .map(|t| (t, 0.8 + 1.375 * t))
+            .collect();
+        let m = front_match(&run, &data, 2.0);
+        assert!(close(m.speed_ratio.unwrap(), 1.25), "{m:?}");
+        let t_data = 1.2 / 1.1;
+        assert!(close(m.delay.unwrap(), t_data - 1.2 / 1.375), "{m:?}");
+        // The run reaches z = 0.8 + 1.375·2.4 = 4.1, every data point's; but delayed it covers
+        // T = ΔT-2.4 + ΔT (0.22-2.62), which leaves out the data at T = 0 and 3: the furthest
+        // compared are at T = 0.3 and 2.4.
+        let far = [0.3f64, 2.4]
+            .iter()
+            .map(|t| 0.275 * (t - t_data).abs())
+            .fold(0.0, f64::max);
+        assert!(close(m.aligned_max.unwrap(), far), "{m:?} {far}");
+        // A run that never reaches Z = 2 has no delay and no aligned distance, but a speed.
+        let short: Vec<(f64, f64)> = run.iter().copied().filter(|p| p.1 < 1.9).collect();
+        let m = front_match(&short, &data, 2.0);
+        assert!(m.delay.is_none() && m.aligned_max.is_none());
+        assert!(close(m.speed_ratio.unwrap(), 1.25), "{m:?}");
+        // One data point in common: no slope to compare.
+        assert_eq!(front_speed_ratio(&run, &data[..1]), None);
+    }
+
+    #[test]
+    fn time_at_finds_the_first_crossing_and_nothing_before_the_start() {
+        let s = [
+            (0.0, 1.0),
+            (1.0, 2.0),
+            (2.0, f64::NAN),
+            (3.0, 4.0),
+            (4.0, 3.0),
+        ];
+        assert!(close(time_at(&s, 1.5).unwrap(), 0.5));
+        assert_eq!(time_at(&s, 1.0), Some(0.0));
+        // Across the missing sample (between its finite neighbours); never below the start or
+        // past the largest value.
+        assert!(close(time_at(&s, 3.0).unwrap(), 2.0));
+        assert_eq!(time_at(&s, 0.5), None);
+        assert_eq!(time_at(&s, 5.0), None);
+        let gap = [(0.0, f64::NAN), (1.0, 1.0), (2.0, 3.0)];
+        assert!(close(time_at(&gap, 2.0).unwrap(), 1.5));
     }
 
     #[test]

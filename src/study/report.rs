@@ -4,12 +4,12 @@
 
 use super::bubbles::{self, BubbleRow, BubbleTarget};
 use super::metrics::{
-    band_distance, band_max_distance, first_crossing, fit_power_law, mean_offset, observed_order,
-    peak_in, rms_difference, rms_to_points,
+    FRONT_ALIGNED_AT, FrontMatch, band_distance, band_max_distance, first_crossing, fit_power_law,
+    front_match, mean_offset, observed_order, peak_in, rms_difference, rms_to_points,
 };
 use super::{Outcome, Plan};
 use crate::case::Case;
-use crate::case::schema::ProbeKind;
+use crate::case::schema::{FrontFrom, ProbeKind};
 use crate::probes::ProbeSeries;
 use crate::theory::experiments::{Dataset, G, Scaling};
 use std::fmt::Write as _;
@@ -73,6 +73,10 @@ pub struct Target {
     pub rise_level: Option<f64>,
     /// Loads: the windows whose peaks are reported.
     pub peak_windows: Vec<(f64, f64)>,
+    /// A surge front with data in the dam-break form: the front position Z at which each run
+    /// is aligned in time with each dataset ([`FRONT_ALIGNED_AT`]), for the comparisons that
+    /// leave out the experiments' unknown time origin ([`FrontMatch`]).
+    pub aligned_at: Option<f64>,
 }
 
 /// What the case's probes are compared with: each probe that has experimental data; else, in a
@@ -133,6 +137,9 @@ pub fn targets(case: &Case, until: f64) -> Vec<Target> {
             _ if p.kind == ProbeKind::Pressure => (format!("{} [Pa]", p.name), "Pa".to_string()),
             _ => (format!("{} [m]", p.name), "m".to_string()),
         };
+        let surge_front = p.kind == ProbeKind::Front && p.from != Some(FrontFrom::Right);
+        let aligned_at = (surge_front && matches!(units, Units::Nondimensional { .. }))
+            .then_some(FRONT_ALIGNED_AT);
         out.push(Target {
             probe: p.name.clone(),
             units,
@@ -141,6 +148,7 @@ pub fn targets(case: &Case, until: f64) -> Vec<Target> {
             datasets,
             simulations,
             theory_x: None,
+            aligned_at,
             window,
             larger: if p.kind == ProbeKind::Front {
                 "ahead of"
@@ -189,6 +197,7 @@ pub fn targets(case: &Case, until: f64) -> Vec<Target> {
                 datasets: Vec::new(),
                 simulations: Vec::new(),
                 theory_x: Some(x),
+                aligned_at: None,
                 window: (0.0, theory_end),
                 larger: "above",
                 smaller: "below",
@@ -210,6 +219,7 @@ pub fn targets(case: &Case, until: f64) -> Vec<Target> {
                 datasets: Vec::new(),
                 simulations: Vec::new(),
                 theory_x: None,
+                aligned_at: None,
                 window: (0.0, until),
                 larger: "above",
                 smaller: "below",
@@ -269,6 +279,9 @@ pub struct Errors {
     pub rise: Option<f64>,
     /// Loads: the (time, value) of its peak in each of the target's `peak_windows`.
     pub peaks: Vec<Option<(f64, f64)>>,
+    /// A surge front: against each dataset, its speed ratio, the delay at the target's
+    /// `aligned_at` and the largest distance after it (empty for other targets).
+    pub fronts: Vec<FrontMatch>,
 }
 
 impl Errors {
@@ -278,6 +291,13 @@ impl Errors {
             return Some(t);
         }
         let d: Vec<f64> = self.data.iter().flatten().copied().collect();
+        (!d.is_empty()).then(|| d.iter().sum::<f64>() / d.len() as f64)
+    }
+
+    /// The largest distance after alignment, as one number: the mean over the datasets that
+    /// have one.
+    pub fn aligned_mean(&self) -> Option<f64> {
+        let d: Vec<f64> = self.fronts.iter().filter_map(|f| f.aligned_max).collect();
         (!d.is_empty()).then(|| d.iter().sum::<f64>() / d.len() as f64)
     }
 }
@@ -360,6 +380,9 @@ pub fn analyse<'a>(plan: &'a Plan, outcome: &'a Outcome) -> Analysis<'a> {
                             .iter()
                             .map(|&w| peak_in(&sim, w))
                             .collect(),
+                        fronts: target.aligned_at.map_or(Vec::new(), |z| {
+                            sets.iter().map(|d| front_match(&sim, d, z)).collect()
+                        }),
                     }
                 })
                 .collect()
@@ -426,6 +449,14 @@ enum Cell {
     Num(Option<f64>, usize),
     /// A number shown as given (a dx from the command line or the case file).
     Exact(f64),
+}
+
+/// The starts of the aligned-front columns' names in study.csv (speed ratio, delay, largest
+/// distance after alignment): study.md gives them a table of their own.
+const ALIGNED_COLUMNS: [&str; 3] = ["speed_ratio_", "delay_", "aligned_max_"];
+
+fn is_aligned_column(csv: &str) -> bool {
+    ALIGNED_COLUMNS.iter().any(|p| csv.starts_with(p))
 }
 
 struct Column {
@@ -609,6 +640,28 @@ impl Analysis<'_> {
                     err(&|e| e.band_max, 3),
                 );
             }
+            if let Some(z) = target.aligned_at {
+                for (d, (label, _)) in target.datasets.iter().enumerate() {
+                    let f = |e: &Errors| e.fronts.get(d).copied().unwrap_or_default();
+                    let s = slug(label);
+                    let p = &target.probe;
+                    col(
+                        &format!("{}{p}_{s}", ALIGNED_COLUMNS[0]),
+                        &format!("{whose}speed ratio to {label}"),
+                        err(&|e| f(e).speed_ratio, 3),
+                    );
+                    col(
+                        &format!("{}{p}_{s}", ALIGNED_COLUMNS[1]),
+                        &format!("{whose}delay ΔT at Z = {z} to {label}"),
+                        err(&|e| f(e).delay, 3),
+                    );
+                    col(
+                        &format!("{}{p}_{s}", ALIGNED_COLUMNS[2]),
+                        &format!("{whose}aligned: largest distance to {label} [{q}]"),
+                        err(&|e| f(e).aligned_max, 3),
+                    );
+                }
+            }
             if let Some(level) = target.rise_level {
                 col(
                     &format!("rise_{}", target.probe),
@@ -735,20 +788,81 @@ impl Analysis<'_> {
     }
 
     /// The markdown table: only the columns that say something for this study (the knob's
-    /// columns only when varied, the health column only when a run failed).
+    /// columns only when varied, the health column only when a run failed); the aligned-front
+    /// columns go to [`Self::markdown_alignment_table`].
     pub fn markdown_table(&self) -> String {
-        let cols = self.columns();
         let recs = &self.outcome.records;
         use super::Knob;
         let varied = self.plan.varied;
-        let shown = |name: &str| match name {
+        self.table(&|name: &str| match name {
             "run" => varied.is_some(),
             "h_over_dx" => matches!(varied, Some(Knob::Kernel | Knob::HOverDx)),
             "kernel" => matches!(varied, Some(Knob::Kernel)),
             "cfl" => matches!(varied, Some(Knob::Cfl)),
             "failure" => recs.iter().any(|r| r.summary.failure.is_some()),
-            _ => true,
-        };
+            n => !is_aligned_column(n),
+        })
+    }
+
+    /// The surge front judged without the experiments' time origin: one row per run and
+    /// dataset, its speed ratio, delay and largest distance after alignment, with the run's
+    /// distance to the data band (which includes the origin) on its first row. None without
+    /// such a front.
+    pub fn markdown_alignment_table(&self) -> Option<String> {
+        let recs = &self.outcome.records;
+        let mut out = String::new();
+        for (t, target) in self.targets.iter().enumerate() {
+            let Some(z) = target.aligned_at else {
+                continue;
+            };
+            let q = &target.unit;
+            let whose = if self.targets.len() > 1 {
+                format!("{} ", target.probe)
+            } else {
+                String::new()
+            };
+            let run_head = match self.plan.varied {
+                Some(_) => "run",
+                None => "dx [m]",
+            };
+            writeln!(
+                out,
+                "| {run_head} | {whose}dataset | speed ratio | delay ΔT at Z = {z} | aligned: \
+                 largest distance [{q}] | distance to the data band [{q}] |\n\
+                 |---|---|---|---|---|---|"
+            )
+            .unwrap();
+            let num = |v: Option<f64>| v.map_or("—".into(), |v| significant(v, 3));
+            for (k, rec) in recs.iter().enumerate() {
+                let run = &self.plan.runs[rec.run];
+                let name = match self.plan.varied {
+                    Some(_) => run.label.replace('|', "\\|"),
+                    None => run.case.dx().to_string(),
+                };
+                let e = &self.errors[k][t];
+                for (d, (label, _)) in target.datasets.iter().enumerate() {
+                    let f = e.fronts.get(d).copied().unwrap_or_default();
+                    let (first, band) = match d {
+                        0 => (name.as_str(), num(e.band)),
+                        _ => ("", String::new()),
+                    };
+                    writeln!(
+                        out,
+                        "| {first} | {label} | {} | {} | {} | {band} |",
+                        num(f.speed_ratio),
+                        num(f.delay),
+                        num(f.aligned_max)
+                    )
+                    .unwrap();
+                }
+            }
+        }
+        (!out.is_empty()).then_some(out)
+    }
+
+    fn table(&self, shown: &dyn Fn(&str) -> bool) -> String {
+        let cols = self.columns();
+        let recs = &self.outcome.records;
         let cols: Vec<&Column> = cols.iter().filter(|c| shown(&c.csv)).collect();
         let mut out = String::new();
         let header: Vec<&str> = cols.iter().map(|c| c.md.as_str()).collect();
@@ -870,6 +984,24 @@ impl Analysis<'_> {
                     q,
                 ));
             }
+            if let Some(z) = target.aligned_at {
+                let aligned = series(&|e| e.aligned_mean());
+                if aligned.len() >= 2 {
+                    out.push(trend(
+                        &aligned,
+                        &format!(
+                            "{}: largest distance after alignment at Z = {z} (mean over {} \
+                             datasets)",
+                            target.probe,
+                            target.datasets.len()
+                        ),
+                        q,
+                    ));
+                }
+                if let Some(r) = self.reference {
+                    out.extend(self.alignment_finding(target, &self.errors[r][t], &name(r)));
+                }
+            }
             let conv = series(&|e| e.to_reference.filter(|&v| v > 0.0));
             if conv.len() >= 2 {
                 out.push(trend(
@@ -941,6 +1073,34 @@ impl Analysis<'_> {
             out.extend(self.bubble_finding(&rows(&|r| r.largest.map(|l| l.1)), "its largest"));
         }
         out
+    }
+
+    /// One run's front against each dataset without the time origin, in one sentence.
+    fn alignment_finding(&self, target: &Target, e: &Errors, run: &str) -> Option<String> {
+        let z = target.aligned_at?;
+        let each = |f: &dyn Fn(&FrontMatch) -> Option<f64>, digits: usize| -> Option<String> {
+            let v: Vec<f64> = e.fronts.iter().filter_map(f).collect();
+            let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            (!v.is_empty())
+                .then(|| format!("{}-{}", significant(lo, digits), significant(hi, digits)))
+        };
+        let speed = each(&|f| f.speed_ratio, 3)?;
+        let delay = each(&|f| f.delay, 2).unwrap_or("—".into());
+        let aligned = each(&|f| f.aligned_max, 2).unwrap_or("—".into());
+        let band = e.band.map_or(String::new(), |b| {
+            format!(
+                ", against {} to the data band at the data's own times",
+                significant(b, 3)
+            )
+        });
+        Some(format!(
+            "{}: {run} runs {speed} times as fast as the {} datasets (speed ratio); aligned with \
+             each at Z = {z} (delay ΔT = {delay}) it stays within {aligned} [{}] of it{band}.",
+            target.probe,
+            e.fronts.len(),
+            target.unit
+        ))
     }
 
     /// The bubble's area at each run and whether refining converges it: the seed paper says it
@@ -1026,6 +1186,21 @@ impl Analysis<'_> {
             for (k, why) in &self.outcome.missing {
                 writeln!(md, "- run {} ({}): {why}", k + 1, plan.runs[*k].label).unwrap();
             }
+        }
+        for target in self.targets.iter().filter(|t| t.aligned_at.is_some()) {
+            let z = target.aligned_at.expect("filtered");
+            writeln!(
+                md,
+                "\n**`{}` without the experiments' time origin**, against each dataset: the \
+                 speed ratio, the delay ΔT that aligns the run with it at Z = {z} and the largest \
+                 distance after that alignment (how each is measured is below); the distance to \
+                 the data band, beside them, is measured at the data's own times.\n",
+                target.probe
+            )
+            .unwrap();
+        }
+        if let Some(table) = self.markdown_alignment_table() {
+            md.push_str(&table);
         }
         writeln!(md, "\n**Cost:** {}\n", self.cost_sentence()).unwrap();
         if recs.iter().any(|r| r.reused) {
@@ -1134,6 +1309,30 @@ impl Analysis<'_> {
                      digitisations of one experiment disagree, so this is the fairest measure. \
                      *largest distance*: the largest of those distances.",
                     target.datasets.len()
+                )
+                .unwrap();
+            }
+            if let Some(z) = target.aligned_at {
+                writeln!(
+                    md,
+                    "- *speed ratio*: the run's front speed over the dataset's, the least-squares \
+                     slope dZ/dT of Z against T over the dataset's points in the Z range both \
+                     cover, the run's slope taken at the same Z values (the times at which it \
+                     first reaches each, interpolated between its samples). No time origin \
+                     changes it: a run that is the dataset shifted in time reads 1.\n\
+                     - *delay ΔT at Z = {z}*: the dataset's T at Z = {z} minus the run's, each \
+                     interpolated linearly between its points (positive: the run is ahead); \
+                     measured, never fitted or chosen. Z = {z}: the front has run one column \
+                     width, past the first acceleration, and every dataset has points on both \
+                     sides of it.\n\
+                     - *aligned: largest distance*: the largest |Z_run(T − ΔT) − Z_data| over the \
+                     dataset's points in the Z range both cover, the delayed run interpolated to \
+                     each.\n\
+                     - The distance to the data band and the RMS to a dataset compare the run \
+                     with the data at the data's own times, so they include the experiments' \
+                     unknown time origin (their gate lifting, and times Martin & Moyce \
+                     normalised themselves); the speed ratio and the aligned distance leave it \
+                     out."
                 )
                 .unwrap();
             }

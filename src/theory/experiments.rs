@@ -185,6 +185,105 @@ pub fn band(datasets: &[&[(f64, f64)]], x: f64) -> Option<(f64, f64)> {
     Some((lo, hi))
 }
 
+/// The front position z/L at which a dam-break run is aligned in time with a dataset: Z = 2,
+/// where the front has run one column width. It lies past the first acceleration (which a
+/// lifting gate shapes) and before the end wall of the usual 4L tank, and every shipped
+/// dataset has points on both sides of it, so the delay is interpolated, never extrapolated.
+pub const FRONT_ALIGNED_AT: f64 = 2.0;
+
+/// The first time at which a (time, value) series reaches `level`, interpolated linearly
+/// between the two samples that straddle it. None when the series never reaches it, or starts
+/// beyond it (where it got there is not in the series). Non-finite samples are stepped over.
+pub fn time_at(series: &[(f64, f64)], level: f64) -> Option<f64> {
+    let mut finite = series.iter().copied().filter(|p| p.1.is_finite());
+    let (mut t0, mut v0) = finite.next()?;
+    if v0 >= level {
+        return (v0 == level).then_some(t0);
+    }
+    for (t1, v1) in finite {
+        if v1 >= level {
+            return Some(t0 + (t1 - t0) * (level - v0) / (v1 - v0));
+        }
+        (t0, v0) = (t1, v1);
+    }
+    None
+}
+
+/// The points of `data` (time, front) whose front position the simulated front `sim` also
+/// reaches in its run ([`time_at`] finds it): the Z range both cover, as the data sample it.
+/// Each comes with the time the simulation first reaches that position: (T_data, T_sim, Z).
+pub fn front_common_points(sim: &[(f64, f64)], data: &[(f64, f64)]) -> Vec<(f64, f64, f64)> {
+    data.iter()
+        .filter(|p| p.0.is_finite() && p.1.is_finite())
+        .filter_map(|&(t, z)| Some((t, time_at(sim, z)?, z)))
+        .collect()
+}
+
+/// Least-squares slope dz/dt of z against t; None with fewer than two distinct times.
+fn slope(pts: impl Iterator<Item = (f64, f64)> + Clone) -> Option<f64> {
+    let n = pts.clone().count() as f64;
+    let mt = pts.clone().map(|p| p.0).sum::<f64>() / n;
+    let mz = pts.clone().map(|p| p.1).sum::<f64>() / n;
+    let stt: f64 = pts.clone().map(|p| (p.0 - mt).powi(2)).sum();
+    let stz: f64 = pts.map(|p| (p.0 - mt) * (p.1 - mz)).sum();
+    (n >= 2.0 && stt > 1e-12).then(|| stz / stt)
+}
+
+/// The front's speed against a dataset's, which no time origin changes: the least-squares
+/// slope dZ/dT of Z against T over the dataset's points in the Z range both cover
+/// ([`front_common_points`]), the run's slope taken at the same Z values (the times at which
+/// the run first reaches each) divided by the data's. So both fits weigh the same stretch of
+/// the front the same way: a run that is the dataset shifted in time reads exactly 1, one that
+/// runs s times as fast reads s. None with fewer than two such points.
+pub fn front_speed_ratio(sim: &[(f64, f64)], data: &[(f64, f64)]) -> Option<f64> {
+    let pts = front_common_points(sim, data);
+    let run = slope(pts.iter().map(|p| (p.1, p.2)))?;
+    let measured = slope(pts.iter().map(|p| (p.0, p.2)))?;
+    (measured > 0.0).then(|| run / measured)
+}
+
+/// The delay ΔT that aligns the run with the dataset at front position `z`: the time the data
+/// reach it minus the time the run does, each interpolated linearly between its samples
+/// ([`time_at`]), never fitted. Positive: the run gets there first (it is ahead). None when
+/// either does not reach `z` within its points.
+pub fn front_delay(sim: &[(f64, f64)], data: &[(f64, f64)], z: f64) -> Option<f64> {
+    Some(time_at(data, z)? - time_at(sim, z)?)
+}
+
+/// The largest distance |Z_run(T − ΔT) − Z_data| in z/L between the run delayed by `delay`
+/// and the data, at the dataset's points in the Z range both cover ([`front_common_points`])
+/// whose time the delayed run covers; the run interpolated linearly to each. None when no point
+/// can be compared.
+pub fn aligned_max_distance(sim: &[(f64, f64)], data: &[(f64, f64)], delay: f64) -> Option<f64> {
+    front_common_points(sim, data)
+        .iter()
+        .filter_map(|&(t, _, z)| Some((interpolate(sim, t - delay)? - z).abs()))
+        .filter(|d| d.is_finite())
+        .fold(None, |m, d| Some(m.map_or(d, |m: f64| m.max(d))))
+}
+
+/// A front against one dataset with the experiment's unknown time origin taken out: the speed
+/// ratio, and the delay at one front position with the largest distance after it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrontMatch {
+    /// [`front_speed_ratio`].
+    pub speed_ratio: Option<f64>,
+    /// [`front_delay`] at the alignment position.
+    pub delay: Option<f64>,
+    /// [`aligned_max_distance`] after that delay.
+    pub aligned_max: Option<f64>,
+}
+
+/// [`FrontMatch`] of `sim` against `data`, aligned at front position `z`.
+pub fn front_match(sim: &[(f64, f64)], data: &[(f64, f64)], z: f64) -> FrontMatch {
+    let delay = front_delay(sim, data, z);
+    FrontMatch {
+        speed_ratio: front_speed_ratio(sim, data),
+        delay,
+        aligned_max: delay.and_then(|d| aligned_max_distance(sim, data, d)),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
