@@ -2,6 +2,8 @@
 //! them, labels present; the VTK files parse back; bad command lines fail cleanly.
 
 use sphlab::case::Case;
+use sphlab::render::chart::Mark;
+use sphlab::render::figures::is_aligned;
 use sphlab::render::frame::{
     self, AXIS_BOTTOM, BACKGROUND, FrameStyle, HEADER, View, WALL, frame_layout,
 };
@@ -639,8 +641,9 @@ fn dam_break_charts_are_nondimensional_and_carry_every_dataset() {
     let files: Vec<&str> = figs.iter().map(|f| f.file.as_str()).collect();
     assert_eq!(files, ["front.png", "heights.png"]);
     let front = &figs[0].chart;
-    // One simulated line plus every experimental dataset, each with its own label.
-    assert_eq!(front.series.len(), 1 + case.references.len());
+    // One simulated line, its copy aligned with the data in time, and every experimental
+    // dataset, each with its own label.
+    assert_eq!(front.series.len(), 2 + case.references.len());
     for d in &case.references {
         assert!(
             front.series.iter().any(|s| s.label == d.label),
@@ -650,18 +653,59 @@ fn dam_break_charts_are_nondimensional_and_carry_every_dataset() {
     }
     // T = t·sqrt(2g/L), z/L: the simulated front starts at (0, 1).
     assert_eq!(front.series[0].points[0], (0.0, 1.0));
-    let t1 = front.series[0].points[10].0;
-    assert!((t1 - (2.0 * 9.81 / 0.146f64).sqrt()).abs() < 1e-12);
+    // (t = 1 s is T = sqrt(2g/L); the chart's line stops earlier, at the wall, see below.)
+    let t1 = (2.0 * 9.81 / 0.146f64).sqrt();
+    assert!((front.series[0].points[1].0 - 0.1 * t1).abs() < 1e-12);
     // Heights as h/(2L): the full column is 1.
     assert_eq!(figs[1].chart.series[0].points[0].1, 1.0);
     // Experimental points beyond the run or the tank's end wall are left out.
-    for d in &front.series[1..] {
+    for d in front.series[1..].iter().filter(|s| !is_aligned(s)) {
         assert!(
             d.points
                 .iter()
                 .all(|&(t, z)| t <= 1.02 * t1 && z <= 4.0 * 1.02)
         );
     }
+    // The aligned copy is the simulated line moved later by the mean over the datasets of the
+    // delay at Z = 2: each dataset's T there, interpolated between its points, minus the
+    // line's (Z = 1 + 0.5 t/L reaches 2 at t = L).
+    let aligned = &front.series[1];
+    assert!(is_aligned(aligned), "{}", aligned.label);
+    assert_eq!(aligned.mark, Mark::DashedLine);
+    assert_eq!(aligned.color, front.series[0].color);
+    let t_sim = 0.146 / 0.5 * (2.0 * 9.81 / 0.146f64).sqrt();
+    let delays: Vec<f64> = front.series[2..]
+        .iter()
+        .map(|d| {
+            let w = d
+                .points
+                .windows(2)
+                .find(|w| w[0].1 < 2.0 && w[1].1 >= 2.0)
+                .unwrap();
+            let (a, b) = (w[0], w[1]);
+            a.0 + (b.0 - a.0) * (2.0 - a.1) / (b.1 - a.1) - t_sim
+        })
+        .collect();
+    let mean = delays.iter().sum::<f64>() / delays.len() as f64;
+    for (a, s) in aligned.points.iter().zip(&front.series[0].points) {
+        assert!((a.0 - s.0 - mean).abs() < 1e-9 && a.1 == s.1, "{a:?} {s:?}");
+    }
+    assert!(
+        aligned.label.contains(&format!("{mean:.2}")),
+        "{}",
+        aligned.label
+    );
+    // The moving phase only: this front comes within dx of the end wall (Z = 4 - dx/L) at
+    // t = 0.292 (3 - dx/L) s, and the chart stops 15 % later.
+    let t_wall = 0.292 * (3.0 - 0.0073 / 0.146) * (2.0 * 9.81 / 0.146f64).sqrt();
+    let last = front.series[0].points.last().unwrap().0;
+    assert!(last <= 1.15 * t_wall && last > t_wall, "{last} {t_wall}");
+    assert!(
+        front
+            .series
+            .iter()
+            .all(|s| s.points.iter().all(|p| p.0 <= 1.15 * t_wall))
+    );
 }
 
 #[test]
@@ -789,7 +833,8 @@ fn charts_do_not_depend_on_probe_names() {
     let figs = figures(&renamed, &s);
     let files: Vec<&str> = figs.iter().map(|f| f.file.as_str()).collect();
     assert_eq!(files, ["front.png", "heights.png", "pressures.png"]);
-    assert_eq!(figs[0].chart.series.len(), 1 + renamed.references.len());
+    // The front, its aligned copy, and the datasets.
+    assert_eq!(figs[0].chart.series.len(), 2 + renamed.references.len());
     assert_eq!(figs[1].chart.series.len(), 2);
     assert!(figs[1].chart.series[0].label.contains("h_wall_a"));
 }

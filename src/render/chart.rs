@@ -117,6 +117,43 @@ pub fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
     inside(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0])
 }
 
+/// A logarithmic axis over the data's [lo, hi] (both > 0) that begins and ends on a tick, so
+/// that its ticks span it: the range widened to the 1, 2, 5 × 10^k just outside it; to the
+/// powers of ten where that would make more than 12 ticks; to the integer mantissas where 1-2-5
+/// makes fewer than four (a range within a factor of about 3, which 1-2-5 would widen too
+/// much). Returns the widened range and its ticks; None for a range too narrow for three ticks
+/// of any of these (less than a factor of about 1.5).
+pub fn log_axis(lo: f64, hi: f64) -> Option<(f64, f64, Vec<f64>)> {
+    if !(lo > 0.0 && hi >= lo && hi.is_finite()) {
+        return None;
+    }
+    let (k0, k1) = (lo.log10().floor() as i32 - 1, hi.log10().ceil() as i32 + 1);
+    let span = |mantissas: &[f64]| -> (f64, f64, Vec<f64>) {
+        let values: Vec<f64> = (k0..=k1)
+            .flat_map(|k| mantissas.iter().map(move |m| m * 10f64.powi(k)))
+            .collect();
+        let a = values
+            .iter()
+            .copied()
+            .filter(|&v| v <= lo * (1.0 + 1e-9))
+            .fold(values[0], f64::max);
+        let b = values
+            .iter()
+            .copied()
+            .filter(|&v| v >= hi * (1.0 - 1e-9))
+            .fold(values[values.len() - 1], f64::min);
+        let ticks = values.into_iter().filter(|&v| v >= a && v <= b).collect();
+        (a, b, ticks)
+    };
+    let one_two_five = span(&[1.0, 2.0, 5.0]);
+    let chosen = match one_two_five.2.len() {
+        4..=12 => one_two_five,
+        n if n > 12 => span(&[1.0]),
+        _ => span(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]),
+    };
+    (chosen.2.len() >= 3).then_some(chosen)
+}
+
 /// A logarithmic axis' tick label: plain decimals from 0.001 to 99999, else like 2e-5.
 pub fn format_log_tick(v: f64) -> String {
     let k = v.log10().floor() as i32;
@@ -143,28 +180,54 @@ pub fn format_tick(v: f64, step: f64) -> String {
     }
 }
 
-/// Data bounds over all series, in axis coordinates (log10 of the values on a log axis),
-/// padded by 4 % (and never empty).
-fn bounds(chart: &Chart) -> (f64, f64, f64, f64) {
+/// One axis of a chart: its range in axis coordinates (log10 of the values on a log axis) and,
+/// for a log axis that [`log_axis`] could widen, its ticks (values).
+struct Range {
+    lo: f64,
+    hi: f64,
+    ticks: Option<Vec<f64>>,
+}
+
+/// An axis over the data's range [lo, hi] in axis coordinates: a log axis widened to begin and
+/// end on a tick ([`log_axis`]) and padded by 3 %, any other padded by 4 % (never empty).
+fn range(lo: f64, hi: f64, log: bool) -> Range {
+    if log && let Some((a, b, ticks)) = log_axis(10f64.powf(lo), 10f64.powf(hi)) {
+        let (a, b) = (a.log10(), b.log10());
+        let d = 0.03 * (b - a);
+        return Range {
+            lo: a - d,
+            hi: b + d,
+            ticks: Some(ticks),
+        };
+    }
+    let d = if hi > lo {
+        0.04 * (hi - lo)
+    } else {
+        0.5 * lo.abs().max(1.0)
+    };
+    Range {
+        lo: lo - d,
+        hi: hi + d,
+        ticks: None,
+    }
+}
+
+/// The x and y axes over all series' data.
+fn bounds(chart: &Chart) -> (Range, Range) {
     let pts = chart.series.iter().flat_map(|s| &s.points);
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for (x, y) in pts.filter_map(|&(x, y)| to_axes(chart.x_log, chart.y_log, x, y)) {
         (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
     }
     if x0 > x1 {
-        return (0.0, 1.0, 0.0, 1.0);
-    }
-    let pad = |a: f64, b: f64| {
-        let d = if b > a {
-            0.04 * (b - a)
-        } else {
-            0.5 * a.abs().max(1.0)
+        let unit = || Range {
+            lo: 0.0,
+            hi: 1.0,
+            ticks: None,
         };
-        (a - d, b + d)
-    };
-    let (x0, x1) = pad(x0, x1);
-    let (y0, y1) = pad(y0, y1);
-    (x0, x1, y0, y1)
+        return (unit(), unit());
+    }
+    (range(x0, x1, chart.x_log), range(y0, y1, chart.y_log))
 }
 
 /// A data point in axis coordinates: log10 on a logarithmic axis; None if it cannot be drawn
@@ -208,7 +271,14 @@ impl Axes {
     }
 
     /// Ticks along one axis: (position in axis coordinates, label).
-    fn ticks(lo: f64, hi: f64, log: bool, target: usize) -> Vec<(f64, String)> {
+    fn ticks(range: &Range, log: bool, target: usize) -> Vec<(f64, String)> {
+        let (lo, hi) = (range.lo, range.hi);
+        if let Some(ticks) = &range.ticks {
+            return ticks
+                .iter()
+                .map(|&v| (v.log10(), format_log_tick(v)))
+                .collect();
+        }
         if log {
             let (lo, hi) = (10f64.powf(lo), 10f64.powf(hi));
             let ticks = log_ticks(lo, hi);
@@ -253,24 +323,31 @@ fn vline(pixmap: &mut Pixmap, x: f32, y0: f32, y1: f32, c: [u8; 3]) {
     }
 }
 
-/// Draws the chart into a new `width` × `height` image.
-pub fn draw(chart: &Chart, width: u32, height: u32) -> Pixmap {
-    let mut pixmap = Pixmap::new(width, height).expect("non-zero chart size");
-    pixmap.fill(Color::WHITE);
-    let (x0, x1, y0, y1) = bounds(chart);
+/// The plot area of a `width` × `height` chart and its two axes.
+fn layout(chart: &Chart, width: u32, height: u32) -> (Axes, Range, Range) {
+    let (xr, yr) = bounds(chart);
     let ax = Axes {
         l: LEFT,
         t: TOP,
         r: width as f32 - RIGHT,
         b: height as f32 - BOTTOM,
-        x0,
-        x1,
-        y0,
-        y1,
+        x0: xr.lo,
+        x1: xr.hi,
+        y0: yr.lo,
+        y1: yr.hi,
         x_log: chart.x_log,
         y_log: chart.y_log,
     };
-    for (x, label) in Axes::ticks(x0, x1, chart.x_log, 8) {
+    (ax, xr, yr)
+}
+
+/// Draws the chart into a new `width` × `height` image.
+pub fn draw(chart: &Chart, width: u32, height: u32) -> Pixmap {
+    let mut pixmap = Pixmap::new(width, height).expect("non-zero chart size");
+    pixmap.fill(Color::WHITE);
+    let (ax, xr, yr) = layout(chart, width, height);
+    let (x0, y0) = (ax.x0, ax.y0);
+    for (x, label) in Axes::ticks(&xr, chart.x_log, 8) {
         let (px, _) = ax.px(x, y0);
         vline(&mut pixmap, px, ax.t, ax.b, GRID);
         vline(&mut pixmap, px, ax.b, ax.b + 5.0, INK);
@@ -284,7 +361,7 @@ pub fn draw(chart: &Chart, width: u32, height: u32) -> Pixmap {
             INK,
         );
     }
-    for (y, label) in Axes::ticks(y0, y1, chart.y_log, 7) {
+    for (y, label) in Axes::ticks(&yr, chart.y_log, 7) {
         let (_, py) = ax.px(x0, y);
         hline(&mut pixmap, ax.l, ax.r, py, GRID);
         hline(&mut pixmap, ax.l - 5.0, ax.l, py, INK);
@@ -357,9 +434,11 @@ pub fn draw(chart: &Chart, width: u32, height: u32) -> Pixmap {
     pixmap
 }
 
-/// Where each point label goes (its top-left corner): beside its point, right or left, level
-/// with it or a line above or below, whichever candidate leaves the plot least, overlaps the
-/// labels already placed least and covers the fewest markers, in that order of importance.
+/// Where each point label goes (its top-left corner): beside its point, right or left of it
+/// (level with it or up to two lines above or below) or centred above or below it, moved
+/// inside the plot; of these the one that overlaps the labels already placed least, then
+/// covers the fewest markers, then sits nearest its point, in that order of importance (a tie
+/// goes to the first: right of the point, level with it).
 fn label_boxes(ax: &Axes, chart: &Chart) -> Vec<(String, (f32, f32))> {
     let h = TextStyle::Small.height() as f32;
     let markers: Vec<(f32, f32)> = chart
@@ -375,11 +454,20 @@ fn label_boxes(ax: &Axes, chart: &Chart) -> Vec<(String, (f32, f32))> {
             continue;
         };
         let w = text_width(&lab.text, TextStyle::Small) as f32;
+        let inside = |(l, t): (f32, f32)| {
+            (
+                l.clamp(ax.l + 2.0, (ax.r - 2.0 - w).max(ax.l + 2.0)),
+                t.clamp(ax.t + 2.0, (ax.b - h - 2.0).max(ax.t + 2.0)),
+            )
+        };
         let mut candidates = Vec::new();
-        for dy in [0.0, -1.1 * h, 1.1 * h, -2.2 * h, 2.2 * h] {
+        for dy in [0.0, -0.6, 0.6, -1.1, 1.1, -1.7, 1.7, -2.2, 2.2] {
             for left in [px + 10.0, px - 10.0 - w] {
-                candidates.push((left, py - h / 2.0 + dy));
+                candidates.push(inside((left, py - h / 2.0 + dy * h)));
             }
+        }
+        for top in [py - 10.0 - h, py + 10.0] {
+            candidates.push(inside((px - w / 2.0, top)));
         }
         let overlap = |(l, t): (f32, f32), (l2, t2): (f32, f32), w2: f32| {
             let x = (l + w).min(l2 + w2) - l.max(l2);
@@ -387,10 +475,6 @@ fn label_boxes(ax: &Axes, chart: &Chart) -> Vec<(String, (f32, f32))> {
             x.max(0.0) * y.max(0.0)
         };
         let score = |&(l, t): &(f32, f32)| {
-            let outside = (ax.l + 2.0 - l).max(0.0)
-                + (l + w - ax.r + 2.0).max(0.0)
-                + (ax.t + 2.0 - t).max(0.0)
-                + (t + h - ax.b + 2.0).max(0.0);
             let clash: f32 = placed
                 .iter()
                 .zip(&sizes)
@@ -402,19 +486,24 @@ fn label_boxes(ax: &Axes, chart: &Chart) -> Vec<(String, (f32, f32))> {
                     m.0 >= l - 5.0 && m.0 <= l + w + 5.0 && m.1 >= t - 5.0 && m.1 <= t + h + 5.0
                 })
                 .count() as f32;
-            1e6 * outside + 100.0 * clash + covered
+            100.0 * clash + 30.0 * covered + box_distance((l, t, w, h), (px, py))
         };
         let best = candidates
             .iter()
             .min_by(|a, b| score(a).total_cmp(&score(b)))
             .copied()
             .expect("candidates");
-        let left = best.0.clamp(ax.l + 2.0, (ax.r - 2.0 - w).max(ax.l + 2.0));
-        let top = best.1.clamp(ax.t + 2.0, ax.b - h - 2.0);
-        placed.push((lab.text.clone(), (left, top)));
+        placed.push((lab.text.clone(), best));
         sizes.push(w);
     }
     placed
+}
+
+/// How far the point p lies from the box (left, top, width, height), in pixels (0 inside).
+fn box_distance((l, t, w, h): (f32, f32, f32, f32), (px, py): (f32, f32)) -> f32 {
+    let dx = (l - px).max(px - (l + w)).max(0.0);
+    let dy = (t - py).max(py - (t + h)).max(0.0);
+    dx.hypot(dy)
 }
 
 /// A polyline through the series; a non-finite value (a probe that found no water) breaks it.
@@ -664,6 +753,142 @@ mod tests {
         let ink =
             (cx as u32 + 10..cx as u32 + 60).any(|x| p.pixel(x, cy as u32).unwrap().red() < 100);
         assert!(ink);
+    }
+
+    #[test]
+    fn a_log_axis_begins_and_ends_on_a_tick() {
+        let close = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-9 * y)
+        };
+        // A study's wall-clock times, 0.23-12 s: 0.2 to 20 in 1-2-5 steps.
+        let (a, b, t) = log_axis(0.228, 12.0).unwrap();
+        assert!(
+            (a - 0.2).abs() < 1e-12 && (b - 20.0).abs() < 1e-9,
+            "{a} {b}"
+        );
+        assert!(close(&t, &[0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0]), "{t:?}");
+        // Its errors, 0.006-0.31: 0.005 to 0.5.
+        let (a, b, t) = log_axis(0.006, 0.31).unwrap();
+        assert!(
+            (a - 0.005).abs() < 1e-12 && (b - 0.5).abs() < 1e-12,
+            "{a} {b}"
+        );
+        assert_eq!(t.len(), 7, "{t:?}");
+        // Six decades: the powers of ten; less than a factor of three: every mantissa; a
+        // single value: no widening.
+        let (a, b, t) = log_axis(0.003, 2000.0).unwrap();
+        assert!(
+            (a - 0.001).abs() < 1e-12 && (b - 10000.0).abs() < 1e-6,
+            "{a} {b}"
+        );
+        assert_eq!(t.len(), 8, "{t:?}");
+        let (a, b, t) = log_axis(2.5, 6.5).unwrap();
+        assert!(
+            (a - 2.0).abs() < 1e-12 && (b - 7.0).abs() < 1e-12,
+            "{a} {b}"
+        );
+        assert_eq!(t.len(), 6, "{t:?}");
+        assert_eq!(log_axis(2.5, 2.6), None);
+        // Drawn: the first and last ticks lie at the plot's ends, 3 % of the axis inside.
+        let chart = Chart {
+            series: vec![Series {
+                label: "runs".into(),
+                points: vec![(0.228, 0.3), (1.5, 0.1), (12.0, 0.006)],
+                mark: Mark::Circle,
+                color: PALETTE[0],
+            }],
+            x_log: true,
+            y_log: true,
+            ..Chart::default()
+        };
+        let (_, xr, yr) = layout(&chart, 1000, 640);
+        for r in [&xr, &yr] {
+            let ticks = Axes::ticks(r, true, 8);
+            let span = r.hi - r.lo;
+            assert!(
+                (ticks[0].0 - r.lo - 0.03 / 1.06 * span).abs() < 1e-9,
+                "{ticks:?}"
+            );
+            let last = ticks.last().unwrap().0;
+            assert!((r.hi - last - 0.03 / 1.06 * span).abs() < 1e-9, "{ticks:?}");
+        }
+        let labels: Vec<String> = Axes::ticks(&xr, true, 8).into_iter().map(|t| t.1).collect();
+        assert_eq!(labels, ["0.2", "0.5", "1", "2", "5", "10", "20"]);
+    }
+
+    #[test]
+    fn every_point_label_sits_by_its_point_and_clear_of_the_others() {
+        // A resolution study's cost chart: six runs, each a column of four error measures, the
+        // labels beside each run's highest point (the RMS, which grows a little with the cost).
+        let times = [0.228, 0.70, 1.55, 2.95, 5.9, 12.1];
+        let measures = [
+            [0.268, 0.291, 0.301, 0.309, 0.314, 0.319],
+            [0.141, 0.172, 0.186, 0.196, 0.201, 0.205],
+        ];
+        let mut series: Vec<Series> = measures
+            .iter()
+            .enumerate()
+            .map(|(m, v)| Series {
+                label: format!("measure {m}"),
+                points: times.iter().copied().zip(v.iter().copied()).collect(),
+                mark: Mark::MARKERS[m],
+                color: PALETTE[m],
+            })
+            .collect();
+        series.push(Series {
+            label: "vs finest".into(),
+            points: times
+                .iter()
+                .zip([0.054, 0.024, 0.011, 0.006, 0.003])
+                .map(|(&t, e)| (t, e))
+                .collect(),
+            mark: Mark::Triangle,
+            color: PALETTE[2],
+        });
+        let labels = times
+            .iter()
+            .zip([800, 1800, 3200, 5000, 7200, 12800])
+            .zip([
+                "0.0073",
+                "0.0048667",
+                "0.00365",
+                "0.00292",
+                "0.0024333",
+                "0.001825",
+            ])
+            .zip(measures[0])
+            .map(|(((&x, n), dx), y)| PointLabel {
+                x,
+                y,
+                text: format!("dx = {dx}, N = {n}"),
+            })
+            .collect();
+        let chart = Chart {
+            series,
+            x_log: true,
+            y_log: true,
+            labels,
+            ..Chart::default()
+        };
+        let (ax, _, _) = layout(&chart, 1000, 640);
+        let boxes = label_boxes(&ax, &chart);
+        assert_eq!(boxes.len(), 6);
+        let h = TextStyle::Small.height() as f32;
+        let sized: Vec<(f32, f32, f32, f32)> = boxes
+            .iter()
+            .map(|(text, (l, t))| (*l, *t, text_width(text, TextStyle::Small) as f32, h))
+            .collect();
+        for (k, (b, lab)) in sized.iter().zip(&chart.labels).enumerate() {
+            let p = ax.map(lab.x, lab.y).unwrap();
+            let d = box_distance(*b, p);
+            assert!(d <= 14.0, "label {k} is {d} px from its point: {b:?} {p:?}");
+            for (j, o) in sized.iter().enumerate().take(k) {
+                let apart =
+                    b.0 >= o.0 + o.2 || o.0 >= b.0 + b.2 || b.1 >= o.1 + o.3 || o.1 >= b.1 + b.3;
+                assert!(apart, "labels {j} and {k} overlap: {o:?} {b:?}");
+            }
+            assert!(b.0 >= ax.l && b.0 + b.2 <= ax.r && b.1 >= ax.t && b.1 + b.3 <= ax.b);
+        }
     }
 
     #[test]

@@ -20,7 +20,7 @@ use super::chart::{Chart, Mark, PALETTE, Series};
 use crate::case::Case;
 use crate::case::schema::{FrontFrom, ProbeKind, ProbeSpec};
 use crate::probes::ProbeSeries;
-use crate::theory::experiments::{G, Scaling};
+use crate::theory::experiments::{FRONT_ALIGNED_AT, G, Scaling, front_delay, time_at};
 use crate::theory::waves::{PistonWaves, fit_harmonic};
 use crate::util::stats::fit_line;
 use std::f64::consts::PI;
@@ -56,39 +56,36 @@ pub fn figures(case: &Case, series: &ProbeSeries) -> Vec<Figure> {
 /// (named by the run's label, coloured by run) over the first run's experiments and theory,
 /// which the runs share. A figure only some runs have (a probe one run lacks) keeps those.
 pub fn overlay(runs: &[(String, Vec<Figure>)]) -> Vec<Figure> {
+    // A run's own series: its simulated lines and their aligned copies (in the line's colour).
+    let own = |s: &Series| s.mark == Mark::Line || is_aligned(s);
     let mut merged: Vec<Figure> = Vec::new();
     for (count, (label, figures)) in runs.iter().enumerate() {
         for fig in figures {
-            let sims: Vec<&Series> = fig
-                .chart
-                .series
-                .iter()
-                .filter(|s| s.mark == Mark::Line)
-                .collect();
-            let n = sims.len();
+            let sims: Vec<&Series> = fig.chart.series.iter().filter(|s| own(s)).collect();
+            let n = sims.iter().filter(|s| s.mark == Mark::Line).count();
+            let mut k = 0;
             let lines: Vec<Series> = sims
                 .into_iter()
-                .enumerate()
-                .map(|(k, s)| Series {
-                    label: format!("{label}: {}", s.label),
-                    color: PALETTE[(count * n + k) % PALETTE.len()],
-                    ..s.clone()
+                .map(|s| {
+                    if s.mark == Mark::Line {
+                        k += 1;
+                    }
+                    Series {
+                        label: format!("{label}: {}", s.label),
+                        color: PALETTE[(count * n + k.max(1) - 1) % PALETTE.len()],
+                        ..s.clone()
+                    }
                 })
                 .collect();
             match merged.iter_mut().find(|m| m.file == fig.file) {
                 Some(m) => {
                     // Simulated lines before the data, so that the legend reads run by run.
-                    let at = m
-                        .chart
-                        .series
-                        .iter()
-                        .filter(|s| s.mark == Mark::Line)
-                        .count();
+                    let at = m.chart.series.iter().filter(|s| own(s)).count();
                     m.chart.series.splice(at..at, lines);
                 }
                 None => {
                     let mut chart = fig.chart.clone();
-                    chart.series.retain(|s| s.mark != Mark::Line);
+                    chart.series.retain(|s| !own(s));
                     chart.series.splice(0..0, lines);
                     merged.push(Figure {
                         file: fig.file.clone(),
@@ -273,16 +270,31 @@ fn dam_break_chart(
     })
 }
 
+/// How the aligned copy of a simulated front is named: its legend entry begins with this.
+pub const ALIGNED_LABEL: &str = "aligned at Z = ";
+
+/// An aligned copy of a simulated front ([`front`]), which belongs to its run as its line does.
+pub fn is_aligned(s: &Series) -> bool {
+    s.mark == Mark::DashedLine && s.label.starts_with(ALIGNED_LABEL)
+}
+
+/// The surge front in its moving phase: T up to the wall arrival (the first time a simulated
+/// front comes within dx of the end wall) and 15 % more, where a run reaches the wall, with the
+/// datasets in that range. Each simulated front also comes aligned with the data, dashed: moved
+/// later by ΔT, the mean over the experimental datasets of the delay that aligns it with each
+/// at Z = [`FRONT_ALIGNED_AT`] (the study's delay, [`front_delay`]), which takes out the
+/// experiments' unknown time origin; the legend gives ΔT and the datasets' range.
 fn front(case: &Case, series: &ProbeSeries) -> Option<Figure> {
     // Experiments in longer channels go on past the tank's end wall, and past the run's end:
     // only the part this run can be compared with is drawn.
-    let z_end = case.spec.tank.width / case.dam_break_length();
+    let l = case.dam_break_length();
+    let z_end = case.spec.tank.width / l;
     let keep = |sim: &Series, (t, z): (f64, f64)| {
         let t_end = sim.points.last().map_or(0.0, |p| p.0);
         t <= t_end * 1.02 && z <= z_end * 1.02
     };
     let file = "front.png";
-    dam_break_chart(
+    let mut fig = dam_break_chart(
         case,
         series,
         Panel::Front,
@@ -291,7 +303,61 @@ fn front(case: &Case, series: &ProbeSeries) -> Option<Figure> {
         "z/L",
         |l| l,
         keep,
-    )
+    )?;
+    let all = &mut fig.chart.series;
+    let measured: Vec<Vec<(f64, f64)>> = all
+        .iter()
+        .filter(|s| s.mark != Mark::Line && s.mark != Mark::DashedLine)
+        .map(|s| s.points.clone())
+        .collect();
+    let mut k = 0;
+    while k < all.len() {
+        if all[k].mark == Mark::Line
+            && let Some(aligned) = aligned_front(&all[k], &measured)
+        {
+            all.insert(k + 1, aligned);
+            k += 1;
+        }
+        k += 1;
+    }
+    let arrival = all
+        .iter()
+        .filter(|s| s.mark == Mark::Line)
+        .filter_map(|s| time_at(&s.points, z_end - case.dx() / l))
+        .fold(None, |a: Option<f64>, t| Some(a.map_or(t, |a| a.min(t))));
+    if let Some(t_wall) = arrival {
+        for s in all.iter_mut() {
+            s.points.retain(|p| p.0 <= 1.15 * t_wall);
+        }
+    }
+    Some(fig)
+}
+
+/// The simulated front `sim` moved later by the mean of its delays to the `measured` datasets
+/// at Z = [`FRONT_ALIGNED_AT`], dashed in its colour; None when no dataset gives a delay.
+fn aligned_front(sim: &Series, measured: &[Vec<(f64, f64)>]) -> Option<Series> {
+    let z = FRONT_ALIGNED_AT;
+    let delays: Vec<f64> = measured
+        .iter()
+        .filter_map(|d| front_delay(&sim.points, d, z))
+        .collect();
+    if delays.is_empty() {
+        return None;
+    }
+    let mean = delays.iter().sum::<f64>() / delays.len() as f64;
+    let lo = delays.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = delays.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    // The mean of the datasets' delays, and their range: "datasets: 0.17-0.23".
+    let label = match delays.len() {
+        1 => format!("{ALIGNED_LABEL}{z}, ΔT = {mean:.2}"),
+        _ => format!("{ALIGNED_LABEL}{z}, ΔT = {mean:.2} (datasets: {lo:.2}-{hi:.2})"),
+    };
+    Some(Series {
+        label,
+        points: sim.points.iter().map(|&(t, v)| (t + mean, v)).collect(),
+        mark: Mark::DashedLine,
+        color: sim.color,
+    })
 }
 
 fn heights(case: &Case, series: &ProbeSeries) -> Option<Figure> {
