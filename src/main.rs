@@ -619,11 +619,12 @@ fn drive(
             &mut (&mut bar, (&mut *extra, (&mut probes, &mut checkpoints))),
         );
         let mut summary = session.summary(&stop);
+        // A failed health check says when it failed ("at t = …"); any other failure is a file an
+        // observer could not write (most often on a full disk): say when, and how much room the
+        // run's files take.
         if let Some(f) = &mut summary.failure
-            && f.contains("cannot ")
+            && !f.starts_with("at t = ")
         {
-            // A file could not be written (most often a full disk): say when, and how much room
-            // the run's files take.
             *f = format!(
                 "at t = {:.6} s: {f}; the run needs about {} free in {}",
                 session.sim().t,

@@ -29,13 +29,13 @@ pub trait Observer {
         Ok(())
     }
 
-    /// Once, when [`Session::run_to`] stops.
     /// Roughly how many bytes of files it will have written by the run's end (for the message of
     /// a full disk); 0 for an observer that writes none.
     fn bytes_needed(&self) -> u64 {
         0
     }
 
+    /// Once, when [`Session::run_to`] stops.
     fn stopped(&mut self, _: &Session, _: &Stop) -> Result<(), String> {
         Ok(())
     }

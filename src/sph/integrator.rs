@@ -295,7 +295,7 @@ impl Simulation {
             air,
             air_phase,
             exit,
-            left: Departures::NONE,
+            left: Departures::default(),
         };
         sim.rebuild_neighbours();
         sim.forces();
@@ -614,17 +614,18 @@ impl Simulation {
     fn remove_departed(&mut self) {
         let (exit, g) = (self.exit, self.body.gravity);
         let t = self.t + 0.5 * self.dt;
-        let f = &self.fluid;
-        for i in (0..f.len()).filter(|&i| exit.passed(f.pos[i])) {
-            let l = &mut self.left;
+        let (f, l) = (&self.fluid, &mut self.left);
+        let keep: Vec<bool> = f.pos.iter().map(|&x| !exit.passed(x)).collect();
+        for i in (0..f.len()).filter(|&i| !keep[i]) {
+            if l.particles == 0 {
+                l.first = t;
+            }
             l.particles += 1;
             l.over_left += u64::from(f.pos[i].x < exit.left);
             l.energy += f.mass * (0.5 * f.vel[i].length_squared() - g.dot(f.pos[i]));
-            l.first = if l.first.is_nan() { t } else { l.first };
             l.last = t;
         }
-        let pos = self.fluid.pos.clone();
-        self.fluid.remove(&mut self.rates, |i| exit.passed(pos[i]));
+        self.fluid.retain(&mut self.rates, &keep);
         self.density_sums.truncate(self.fluid.len());
         self.rebuild_neighbours();
     }

@@ -87,21 +87,20 @@ impl Fluid {
         (max_v2, max_a2, out)
     }
 
-    /// Removes the particles for which `gone` holds, keeping the others in their order, from the
-    /// set and from `rates`. Sequential: the same on any number of threads.
-    pub fn remove(&mut self, rates: &mut Rates, gone: impl Fn(usize) -> bool) {
-        let keep: Vec<bool> = (0..self.len()).map(|i| !gone(i)).collect();
+    /// Keeps the particles whose flag in `keep` is set, in their order, in the set and in
+    /// `rates`. Sequential: the same on any number of threads.
+    pub fn retain(&mut self, rates: &mut Rates, keep: &[bool]) {
         fn retain<T>(v: &mut Vec<T>, keep: &[bool]) {
             let mut k = keep.iter();
             v.retain(|_| *k.next().expect("one flag per particle"));
         }
-        retain(&mut self.pos, &keep);
-        retain(&mut self.vel, &keep);
-        retain(&mut self.rho, &keep);
-        retain(&mut self.p_term, &keep);
-        retain(&mut self.id, &keep);
-        retain(&mut rates.acc, &keep);
-        retain(&mut rates.drho, &keep);
+        retain(&mut self.pos, keep);
+        retain(&mut self.vel, keep);
+        retain(&mut self.rho, keep);
+        retain(&mut self.p_term, keep);
+        retain(&mut self.id, keep);
+        retain(&mut rates.acc, keep);
+        retain(&mut rates.drho, keep);
     }
 }
 
@@ -141,19 +140,9 @@ pub struct Departures {
     pub over_left: u64,
     /// Their kinetic + potential energy when they left, Σ m (|v|²/2 − g·x) [J per metre].
     pub energy: f64,
-    /// When the first and the last left [s] (NaN before any has).
+    /// When the first and the last left [s] (0 while none has).
     pub first: f64,
     pub last: f64,
-}
-
-impl Departures {
-    pub const NONE: Departures = Departures {
-        particles: 0,
-        over_left: 0,
-        energy: 0.0,
-        first: f64::NAN,
-        last: f64::NAN,
-    };
 }
 
 /// Time derivatives of the fluid state, from one force evaluation.

@@ -94,13 +94,17 @@ pub fn assert_conserved(out: &RunOutput) {
         s.case
     );
     // Water that left an open tank over its walls is counted apart; none of it may be lost.
-    let left = s.left_tank.mass;
-    assert!(
-        s.mass_start == s.mass_end + left
-            || (s.mass_end + left - s.mass_start).abs() <= 1e-12 * s.mass_start,
-        "{}: mass changed",
-        s.case
-    );
+    if s.left_tank.particles == 0 {
+        assert_eq!(s.mass_start, s.mass_end, "{}: mass changed", s.case);
+    } else {
+        // m·n summed two ways: equal to rounding.
+        let kept = s.mass_end + s.left_tank.mass;
+        assert!(
+            (kept - s.mass_start).abs() <= 1e-12 * s.mass_start,
+            "{}: mass changed",
+            s.case
+        );
+    }
     assert!(out.sim.fluid.pos.iter().all(|p| p.is_finite()));
 }
 
