@@ -126,7 +126,8 @@ impl Health {
                 // before it gets here: this one went through a solid.
                 return Err(format!(
                     "{what} {} at ({}, {}) m went {} mm through a wall (the wall did not hold it \
-                     back: a finer dx puts more wall particles against it)",
+                     back; at a corner a smaller time.cfl lets it push back in time, and a finer dx \
+                     puts more wall particles against it)",
                     set.id[i],
                     readable(x.x, 4),
                     readable(x.y, 4),
