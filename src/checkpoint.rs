@@ -15,6 +15,7 @@ use crate::sph::effects::air::{AirPhaseState, AirPhaseView};
 use crate::sph::effects::entrapped_air::TrappedAirState;
 use crate::sph::neighbours::{NeighbourState, NeighbourView};
 use crate::sph::particles::{Departures, ParticleArrays, ParticleArraysView};
+use crate::sph::rigid::RigidState;
 use crate::sph::{DensityExtreme, RunStats, SolverState, SolverView};
 use glam::DVec2;
 use std::io::Write;
@@ -29,7 +30,7 @@ const MAGIC: &[u8; 8] = b"SPHLABCK";
 /// 7: cells numbered by columns in a grid wider than tall (the fluid's cell ranges change meaning);
 /// 8: the map of the trapped air and the air of each cavity (`entrapped_air`);
 /// 9: the air particles, their grid and displacements (`air`).
-const VERSION: u32 = 10;
+const VERSION: u32 = 11;
 /// File name of a run's checkpoint inside its output folder.
 pub const FILE: &str = "checkpoint.bin";
 
@@ -155,6 +156,21 @@ impl Checkpoint {
             first: r.f64()?,
             last: r.f64()?,
         };
+        let mut bodies = [Vec::new(), Vec::new()];
+        for states in &mut bodies {
+            for _ in 0..r.len(72)? {
+                let v = r.f64s_fixed::<9>()?;
+                states.push(RigidState {
+                    centre: DVec2::new(v[0], v[1]),
+                    angle: v[2],
+                    vel: DVec2::new(v[3], v[4]),
+                    omega: v[5],
+                    acc: DVec2::new(v[6], v[7]),
+                    alpha: v[8],
+                });
+            }
+        }
+        let [bodies, bodies_at_build] = bodies;
         let health = HealthState {
             energy_start: r.f64()?,
             work: r.f64()?,
@@ -200,6 +216,8 @@ impl Checkpoint {
                 air,
                 air_phase,
                 left,
+                bodies,
+                bodies_at_build,
             },
             health,
             next_sample,
@@ -303,6 +321,15 @@ impl CheckpointView<'_> {
         w.u64(l.over_left)?;
         for v in [l.energy, l.first, l.last] {
             w.f64(v)?;
+        }
+        for states in [&s.bodies[..], s.bodies_at_build] {
+            w.u64(states.len() as u64)?;
+            for b in states {
+                let (c, v, a) = (b.centre, b.vel, b.acc);
+                for x in [c.x, c.y, b.angle, v.x, v.y, b.omega, a.x, a.y, b.alpha] {
+                    w.f64(x)?;
+                }
+            }
         }
         let h = &self.health;
         for v in [h.energy_start, h.work, h.dt_start] {
@@ -421,6 +448,13 @@ impl Reader<'_> {
         Ok(f64::from_le_bytes(
             self.take(8)?.try_into().expect("8 bytes"),
         ))
+    }
+    fn f64s_fixed<const N: usize>(&mut self) -> Result<[f64; N], String> {
+        let mut out = [0.0; N];
+        for v in &mut out {
+            *v = self.f64()?;
+        }
+        Ok(out)
     }
     /// A length prefix, refused if the rest of the file cannot hold that many items.
     fn len(&mut self, item_bytes: usize) -> Result<usize, String> {
@@ -544,6 +578,15 @@ mod tests {
                     first: 0.05,
                     last: 0.09,
                 },
+                bodies: vec![RigidState {
+                    centre: DVec2::new(0.2, 0.3),
+                    angle: 0.01,
+                    vel: DVec2::new(0.1, -0.2),
+                    omega: 0.5,
+                    acc: DVec2::new(0.0, -1.0),
+                    alpha: 2.0,
+                }],
+                bodies_at_build: vec![RigidState::default()],
             },
             health: HealthState {
                 energy_start: 12.5,

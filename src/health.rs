@@ -4,6 +4,7 @@
 use crate::case::Case;
 use crate::case::schema::HealthSpec;
 use crate::case::setup::Domain;
+use crate::sph::bodies::Placement;
 use crate::sph::{Fluid, Simulation};
 use glam::DVec2;
 use std::ops::ControlFlow;
@@ -110,7 +111,13 @@ impl Health {
     }
 
     /// Every particle of `set` (called `what` in the message) finite and inside the walls.
-    fn check_particles(&self, set: &Fluid, what: &str, t: f64) -> Result<(), String> {
+    fn check_particles(
+        &self,
+        set: &Fluid,
+        what: &str,
+        t: f64,
+        free: &[Placement],
+    ) -> Result<(), String> {
         for i in 0..set.len() {
             let (x, v, rho) = (set.pos[i], set.vel[i], set.rho[i]);
             if !(x.is_finite() && v.is_finite() && rho.is_finite()) {
@@ -120,7 +127,7 @@ impl Health {
                     set.id[i]
                 ));
             }
-            let depth = self.domain.penetration(x, t);
+            let depth = self.domain.penetration(x, t, free);
             if depth > self.wall_tolerance {
                 // Water that leaves an open tank over its walls has been dropped from the solver
                 // before it gets here: this one went through a solid.
@@ -140,11 +147,12 @@ impl Health {
 
     /// [`Health::check`] with the energy growth already measured (by a caller that records it).
     pub fn check_with_energy_growth(&self, sim: &Simulation, growth: f64) -> Result<(), String> {
-        self.check_particles(&sim.fluid, "particle", sim.t)?;
+        let free = sim.free_placements();
+        self.check_particles(&sim.fluid, "particle", sim.t, &free)?;
         // Air particles (with the `air` effect) must stay in the tank, under the lid, too: air
         // that leaks through a wall is lost to the bubble it belongs to.
         if let Some(a) = sim.air_phase() {
-            self.check_particles(&a.gas, "air particle", sim.t)?;
+            self.check_particles(&a.gas, "air particle", sim.t, &free)?;
         }
         // Density is watched at every step (the integrator keeps the worst particle seen), so
         // that a short spike between two output times is not missed.
@@ -189,7 +197,8 @@ pub fn mechanical_energy(sim: &Simulation) -> f64 {
     let g: DVec2 = sim.body().gravity;
     let air = sim.trapped_air().map_or(0.0, |a| a.stored_energy());
     let gas = sim.air_phase().map_or(0.0, |a| energy_of(&a.gas, g));
-    energy_of(&sim.fluid, g) + air + gas
+    let bodies: f64 = sim.walls.bodies.free().map(|b| b.energy(g)).sum();
+    energy_of(&sim.fluid, g) + air + gas + bodies
 }
 
 /// Σ m (|v|²/2 − g·x) of one set of particles (a sequential sum: the same on any thread count).

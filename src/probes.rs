@@ -3,10 +3,11 @@
 //! so that an isolated droplet (whose fraction peaks well below 0.5) does not move a front.
 
 use crate::case::Case;
-use crate::case::schema::{FrontFrom, ProbeKind};
+use crate::case::schema::{Dof, FrontFrom, ProbeKind};
 use crate::sph::Simulation;
 use crate::sph::cavities::{AirMap, Opening, Spread};
 use crate::sph::kernel::{Kernel, WithKernel};
+use crate::sph::rigid::Loads;
 use crate::util::grid::ScalarGrid;
 use glam::DVec2;
 
@@ -47,6 +48,39 @@ pub enum Probe {
     BackFront { y: f64 },
     /// Area of the air enclosed by water in a region, on a grid of square cells.
     Bubble { region: [f64; 4], cell: f64 },
+    /// A component of the water's load on the `body`-th free body, moments about `about` (None:
+    /// its centre of mass).
+    Force {
+        body: usize,
+        about: Option<DVec2>,
+        component: LoadComponent,
+    },
+    /// A component of the `body`-th free body's motion.
+    Motion { body: usize, component: Dof },
+}
+
+/// What a force probe reads.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LoadComponent {
+    /// 0: x, 1: y, 2: the moment.
+    pub axis: usize,
+    pub pressure: bool,
+    pub viscous: bool,
+}
+
+impl LoadComponent {
+    fn parse(name: &str) -> Self {
+        let (axis, part) = name.split_once('_').unwrap_or((name, ""));
+        LoadComponent {
+            axis: match axis {
+                "fx" => 0,
+                "fy" => 1,
+                _ => 2,
+            },
+            pressure: part != "viscous",
+            viscous: part != "pressure",
+        }
+    }
 }
 
 /// The probes of a case, in the order of its file.
@@ -81,6 +115,31 @@ impl ProbeSet {
                 ProbeKind::Surface => Probe::Surface {
                     x: p.x.unwrap_or_default(),
                 },
+                ProbeKind::Force | ProbeKind::Motion => {
+                    let body = case
+                        .spec
+                        .bodies
+                        .iter()
+                        .position(|b| Some(&b.name) == p.body.as_ref())
+                        .expect("a validated probe names a body");
+                    let component = p.component.as_deref().unwrap_or_default();
+                    if p.kind == ProbeKind::Force {
+                        Probe::Force {
+                            body,
+                            about: p.about.map(DVec2::from),
+                            component: LoadComponent::parse(component),
+                        }
+                    } else {
+                        Probe::Motion {
+                            body,
+                            component: match component {
+                                "surge" => Dof::Surge,
+                                "heave" => Dof::Heave,
+                                _ => Dof::Roll,
+                            },
+                        }
+                    }
+                }
                 ProbeKind::Pressure => {
                     let at = DVec2::from(p.at.unwrap_or_default());
                     match (p.diameter, case.transducer_normal(p)) {
@@ -136,8 +195,53 @@ impl ProbeSet {
                     let sum: f64 = face.iter().map(|&x| field.wall_pressure(x, body)).sum();
                     sum / face.len() as f64
                 }
+                &Probe::Force {
+                    body,
+                    about,
+                    component,
+                } => body_load(sim, body, about, component),
+                &Probe::Motion { body, component } => {
+                    let b = sim.walls.bodies.free().nth(body).expect("one per [[body]]");
+                    let s = &b.state;
+                    match component {
+                        Dof::Surge => s.centre.x - b.rest_centre.x,
+                        Dof::Heave => s.centre.y - b.rest_centre.y,
+                        Dof::Roll => s.angle.to_degrees(),
+                    }
+                }
             })
             .collect()
+    }
+}
+
+/// A component of the water's load on the `body`-th free body at the last force evaluation
+/// (the half step of the last step), moments about `about` or the body's centre of mass.
+fn body_load(sim: &Simulation, body: usize, about: Option<DVec2>, c: LoadComponent) -> f64 {
+    let bodies = &sim.walls.bodies;
+    let Some((k, free)) = bodies
+        .list
+        .iter()
+        .enumerate()
+        .filter_map(|(k, b)| b.free.as_ref().map(|f| (k, f)))
+        .nth(body)
+    else {
+        return f64::NAN;
+    };
+    let Some(loads) = sim.body_loads().get(k) else {
+        return f64::NAN;
+    };
+    let mut sum = Loads::default();
+    if c.pressure {
+        sum += loads.pressure;
+    }
+    if c.viscous {
+        sum += loads.viscous;
+    }
+    let sum = sum.moved(DVec2::ZERO, about.unwrap_or(free.state.centre));
+    match c.axis {
+        0 => sum.force.x,
+        1 => sum.force.y,
+        _ => sum.moment,
     }
 }
 

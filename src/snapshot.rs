@@ -44,7 +44,7 @@ impl Scene {
 fn walls_that_move(sim: &Simulation, moving: bool) -> Vec<DVec2> {
     let w = &sim.walls;
     let mut is_moving = vec![false; w.len()];
-    for b in w.bodies.list.iter().filter(|b| b.motion.is_some()) {
+    for b in w.bodies.list.iter().filter(|b| b.moves()) {
         is_moving[b.range.clone()].fill(true);
     }
     w.pos
@@ -71,8 +71,8 @@ pub fn view_height(case: &Case) -> f64 {
 }
 
 /// First bytes of [`Snapshot::to_bytes`], with the format's version.
-/// 2: and the trapped air. 3: and the air particles.
-const MAGIC: &[u8] = b"sphlab snapshot 3\n";
+/// 2: and the trapped air. 3: and the air particles. 4: and the free bodies.
+const MAGIC: &[u8] = b"sphlab snapshot 4\n";
 
 /// The fluid at one instant, in the tank's frame, in SI units.
 #[derive(Clone, Debug)]
@@ -98,6 +98,8 @@ pub struct Snapshot {
     pub bubbles: Vec<(DVec2, f64)>,
     /// The air particles (`air`), where they are at t.
     pub air: Vec<DVec2>,
+    /// The free bodies' centres of mass and angles at t, in their order.
+    pub free_bodies: Vec<(DVec2, f64)>,
 }
 
 impl Snapshot {
@@ -123,7 +125,18 @@ impl Snapshot {
                 a.bubbles().iter().map(|b| (b.centre, b.pressure)).collect()
             }),
             air: sim.air_phase().map_or_else(Vec::new, |a| a.gas.pos.clone()),
+            free_bodies: sim
+                .walls
+                .bodies
+                .free()
+                .map(|b| (b.state.centre, b.state.angle))
+                .collect(),
         }
+    }
+
+    /// Where the free bodies are, for [`crate::case::setup::Domain`]'s tests and outlines.
+    pub fn free_placements(&self) -> Vec<crate::sph::bodies::Placement> {
+        self.scene.domain.free_placements(&self.free_bodies)
     }
 
     /// The snapshot with the fluid fraction sampled over the tank's view at dx/2, from the
@@ -187,6 +200,10 @@ impl Snapshot {
         points(&mut put, &centres);
         values(&mut put, &pressures);
         points(&mut put, &self.air);
+        let centres: Vec<DVec2> = self.free_bodies.iter().map(|b| b.0).collect();
+        let angles: Vec<f64> = self.free_bodies.iter().map(|b| b.1).collect();
+        points(&mut put, &centres);
+        values(&mut put, &angles);
         out
     }
 
@@ -227,8 +244,10 @@ impl Snapshot {
         let corners = r.values()?;
         let (centres, pressures) = (r.points()?, r.values()?);
         let air = r.points()?;
+        let (body_centres, body_angles) = (r.points()?, r.values()?);
         let n = pos.len();
         if r.next().is_some()
+            || body_centres.len() != body_angles.len()
             || vel.len() != n
             || pressure.len() != n
             || density.len() != n
@@ -257,6 +276,7 @@ impl Snapshot {
             trapped_air,
             bubbles,
             air,
+            free_bodies: body_centres.into_iter().zip(body_angles).collect(),
         })
     }
 

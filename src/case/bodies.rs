@@ -5,6 +5,7 @@
 use super::schema::{LawKind, MotionSpec, ObstacleSpec, PlateSpec, RectSpec};
 use crate::sph::bodies::{Motion, Placement, Plate, Profile};
 use crate::sph::effects::Invalid;
+use crate::sph::rigid::RigidBody;
 use crate::theory::experiments::{Dataset, Scaling};
 use glam::DVec2;
 
@@ -13,24 +14,19 @@ use glam::DVec2;
 pub enum Shape {
     Rect(RectSpec),
     Plate(Plate),
+    Circle {
+        centre: DVec2,
+        radius: f64,
+    },
+    /// Corners counter-clockwise.
+    Polygon(Vec<DVec2>),
 }
 
-/// An obstacle or a plate: its shape at rest and how it moves (None: it stands still).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Solid {
-    pub shape: Shape,
-    pub motion: Option<Motion>,
-}
-
-impl Solid {
-    fn placement(&self, t: f64) -> Option<Placement> {
-        self.motion.as_ref().map(|m| m.at(t))
-    }
-
-    /// How deep `p` lies inside the solid at time t [m]; ≤ 0 outside.
-    pub fn depth(&self, p: DVec2, t: f64) -> f64 {
-        let q = self.placement(t).map_or(p, |at| at.to_rest(p));
-        match &self.shape {
+impl Shape {
+    /// How deep the point `q` (in the shape's rest frame) lies inside it [m]; ≤ 0 outside (for
+    /// a rectangle and a polygon, minus the distance to the nearest face's line).
+    pub fn depth(&self, q: DVec2) -> f64 {
+        match self {
             Shape::Rect(o) => (q.x - o.x[0])
                 .min(o.x[1] - q.x)
                 .min(q.y - o.y[0])
@@ -42,13 +38,30 @@ impl Solid {
                 let across = pl.normal().dot(q - pl.from).abs();
                 along.min(len - along).min(0.5 * pl.thickness - across)
             }
+            Shape::Circle { centre, radius } => radius - (q - *centre).length(),
+            Shape::Polygon(v) => {
+                // Inside a convex or concave polygon: the distance to the nearest edge, signed
+                // by the winding (crossings of a ray to the right).
+                let mut nearest = f64::INFINITY;
+                let mut inside = false;
+                for (k, &a) in v.iter().enumerate() {
+                    let b = v[(k + 1) % v.len()];
+                    let ab = b - a;
+                    let s = ((q - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
+                    nearest = nearest.min((q - (a + s * ab)).length());
+                    if (a.y > q.y) != (b.y > q.y) && q.x < a.x + (q.y - a.y) / ab.y * ab.x {
+                        inside = !inside;
+                    }
+                }
+                if inside { nearest } else { -nearest }
+            }
         }
     }
 
-    /// The solid's four corners at time t, counter-clockwise (for drawing).
-    pub fn outline(&self, t: f64) -> [DVec2; 4] {
-        let corners = match &self.shape {
-            Shape::Rect(o) => [
+    /// Its outline at rest, counter-clockwise (a circle as a 48-gon).
+    pub fn outline(&self) -> Vec<DVec2> {
+        match self {
+            Shape::Rect(o) => vec![
                 DVec2::new(o.x[0], o.y[0]),
                 DVec2::new(o.x[1], o.y[0]),
                 DVec2::new(o.x[1], o.y[1]),
@@ -56,11 +69,51 @@ impl Solid {
             ],
             Shape::Plate(pl) => {
                 let n = 0.5 * pl.thickness * pl.normal();
-                [pl.from - n, pl.to - n, pl.to + n, pl.from + n]
+                vec![pl.from - n, pl.to - n, pl.to + n, pl.from + n]
             }
-        };
-        match self.placement(t) {
-            Some(at) => corners.map(|c| at.point(c).pos),
+            Shape::Circle { centre, radius } => (0..48)
+                .map(|k| {
+                    *centre + *radius * DVec2::from_angle(k as f64 * std::f64::consts::TAU / 48.0)
+                })
+                .collect(),
+            Shape::Polygon(v) => v.clone(),
+        }
+    }
+}
+
+/// An obstacle, a plate or a body: its shape at rest and how it moves (None: it stands still,
+/// or, for a free body, as the water moves it).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Solid {
+    pub shape: Shape,
+    pub motion: Option<Motion>,
+    /// A free body's mass, inertia, freedoms and springs, at rest.
+    pub free: Option<RigidBody>,
+}
+
+impl Solid {
+    /// Whether it moves, by prescription or freely.
+    pub fn moves(&self) -> bool {
+        self.motion.is_some() || self.free.is_some()
+    }
+
+    fn placement(&self, t: f64, free: Option<Placement>) -> Option<Placement> {
+        self.motion.as_ref().map(|m| m.at(t)).or(free)
+    }
+
+    /// How deep `p` lies inside the solid at time t [m]; ≤ 0 outside. `free`: where a free
+    /// body is now (None: where it was set up).
+    pub fn depth(&self, p: DVec2, t: f64, free: Option<Placement>) -> f64 {
+        let q = self.placement(t, free).map_or(p, |at| at.to_rest(p));
+        self.shape.depth(q)
+    }
+
+    /// The solid's outline at time t, counter-clockwise (for drawing); `free` as for
+    /// [`Solid::depth`].
+    pub fn outline(&self, t: f64, free: Option<Placement>) -> Vec<DVec2> {
+        let corners = self.shape.outline();
+        match self.placement(t, free) {
+            Some(at) => corners.into_iter().map(|c| at.point(c).pos).collect(),
             None => corners,
         }
     }
@@ -82,11 +135,13 @@ pub fn solids(
         .map(|(k, o)| Solid {
             shape: Shape::Rect(o.rect()),
             motion: motion(&o.motion, format!("obstacle[{k}].motion")),
+            free: None,
         })
         .collect();
     out.extend(plates.iter().enumerate().map(|(k, p)| Solid {
         shape: Shape::Plate(plate(p)),
         motion: motion(&p.motion, format!("plate[{k}].motion")),
+        free: None,
     }));
     out
 }

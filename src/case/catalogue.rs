@@ -30,6 +30,10 @@ const BUILT_IN: &[(&str, &str)] = &[
         "drop_on_pool",
         include_str!("../../cases/drop_on_pool.toml"),
     ),
+    (
+        "floating_box",
+        include_str!("../../cases/floating_box.toml"),
+    ),
     ("sloshing", include_str!("../../cases/sloshing.toml")),
     ("still_water", include_str!("../../cases/still_water.toml")),
     ("wave_flume", include_str!("../../cases/wave_flume.toml")),

@@ -4,6 +4,7 @@
 pub mod bodies;
 pub mod catalogue;
 pub mod compare;
+pub mod free_bodies;
 pub mod schema;
 pub mod setup;
 
@@ -274,6 +275,7 @@ impl Case {
     fn validate(&self) -> Result<(), CaseError> {
         validate(&self.spec, self.wall_layers())
             .and_then(|()| bodies::validate(&self.spec, &self.data))
+            .and_then(|()| free_bodies::validate(&self.spec))
             .and_then(|()| validate_study(&self.spec, self.wall_layers()))
             .map_err(|(field, message)| CaseError {
                 file: self.path.clone(),
@@ -540,7 +542,51 @@ fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
             Surface => ("x", p.x.is_some() && p.y.is_none() && p.at.is_none()),
             Pressure => ("at", p.at.is_some() && p.x.is_none() && p.y.is_none()),
             Bubble => ("region", p.x.is_none() && p.y.is_none() && p.at.is_none()),
+            Force | Motion => ("body", p.x.is_none() && p.y.is_none() && p.at.is_none()),
         };
+        if matches!(p.kind, Force | Motion) {
+            let Some(name) = &p.body else {
+                return Err(invalid(f("body"), "names the [[body]] the probe reads"));
+            };
+            if !s.bodies.iter().any(|b| &b.name == name) {
+                let names: Vec<&str> = s.bodies.iter().map(|b| b.name.as_str()).collect();
+                return Err(invalid(
+                    f("body"),
+                    format!("no [[body]] is called {name:?} (the case has {names:?})"),
+                ));
+            }
+            let components: &[&str] = if p.kind == Force {
+                schema::FORCE_COMPONENTS
+            } else {
+                schema::MOTION_COMPONENTS
+            };
+            match p.component.as_deref() {
+                Some(c) if components.contains(&c) => {}
+                Some(c) => {
+                    return Err(invalid(
+                        f("component"),
+                        format!("{c:?} is none of {components:?}"),
+                    ));
+                }
+                None => {
+                    return Err(invalid(
+                        f("component"),
+                        format!("say which: one of {components:?}"),
+                    ));
+                }
+            }
+        } else if p.body.is_some() || p.component.is_some() {
+            return Err(invalid(
+                f("body"),
+                "only force and motion probes read a body",
+            ));
+        }
+        if p.about.is_some() && p.kind != Force {
+            return Err(invalid(
+                f("about"),
+                "only a force probe takes a moment about a point",
+            ));
+        }
         if !present {
             return Err(invalid(
                 f(needed),
@@ -715,10 +761,13 @@ fn validate_air(s: &CaseFile, air: &crate::sph::effects::Air) -> Result<(), Inva
              both: both would push on the same water",
         ));
     }
-    if !s.plates.is_empty() || s.obstacles.iter().any(|o| o.motion.is_some()) {
+    if !s.plates.is_empty()
+        || !s.bodies.is_empty()
+        || s.obstacles.iter().any(|o| o.motion.is_some())
+    {
         return Err(invalid(
             "effects.air",
-            "air particles are not yet coupled to plates or moving obstacles: this case has one",
+            "air particles are not yet coupled to plates, bodies or moving obstacles: this case has one",
         ));
     }
     Ok(())

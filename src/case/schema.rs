@@ -28,6 +28,9 @@ pub struct CaseFile {
     /// Thin plates (gates, baffles) of any thickness, which may move.
     #[serde(default, rename = "plate")]
     pub plates: Vec<PlateSpec>,
+    /// Rigid bodies the water moves: boxes, discs and polygons that float, sink and roll.
+    #[serde(default, rename = "body")]
+    pub bodies: Vec<BodySpec>,
     /// The physics a case calls for (see the registry in src/sph/effects/).
     pub effects: EffectsSpec,
     pub time: TimeSpec,
@@ -243,6 +246,79 @@ pub struct PlateSpec {
     pub motion: Option<MotionSpec>,
 }
 
+/// A `[[body]]`: a free rigid body of wall particles, moved by the water's pressure and
+/// viscous forces, gravity, its springs and contact with the walls.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodySpec {
+    /// What probes call it.
+    pub name: String,
+    pub shape: BodyShape,
+    /// Rectangle: [x_min, x_max] and [y_min, y_max] in metres (at t = 0).
+    pub x: Option<[f64; 2]>,
+    pub y: Option<[f64; 2]>,
+    /// Circle: its centre [x, y] and radius in metres.
+    pub centre: Option<[f64; 2]>,
+    pub radius: Option<f64>,
+    /// Polygon: its corners [[x, y], ...] in order, either way round.
+    pub vertices: Option<Vec<[f64; 2]>>,
+    /// Density [kg/m³] (uniform), or mass [kg per metre of depth]: one of the two.
+    pub density: Option<f64>,
+    pub mass: Option<f64>,
+    /// Centre of mass [x, y] (default: the shape's centroid).
+    pub centre_of_mass: Option<[f64; 2]>,
+    /// Moment of inertia about the centre of mass [kg m² per metre of depth] (default: the
+    /// shape's, of uniform density).
+    pub inertia: Option<f64>,
+    /// Degrees of freedom held fixed: any of "surge" (x), "heave" (y), "roll" (the angle).
+    #[serde(default)]
+    pub fixed: Vec<Dof>,
+    /// A fixed point [x, y] the body turns about: roll is then its only freedom.
+    pub hinge: Option<[f64; 2]>,
+    /// Initial velocity of the centre of mass [m/s] and angular velocity [°/s, counter-clockwise].
+    pub velocity: Option<[f64; 2]>,
+    pub angular_velocity: Option<f64>,
+    /// Coulomb friction coefficient against walls and other bodies (default 0.3).
+    pub friction: Option<f64>,
+    /// Linear springs or mooring lines to fixed anchors.
+    #[serde(default, rename = "spring")]
+    pub springs: Vec<SpringSpec>,
+}
+
+/// The shape of a `[[body]]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BodyShape {
+    Rectangle,
+    Circle,
+    Polygon,
+}
+
+/// A degree of freedom of a body in the plane.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Dof {
+    Surge,
+    Heave,
+    Roll,
+}
+
+/// A `[[body.spring]]`: F = −(k (L − L0) + c dL/dt) along the line from `anchor` to `attach`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpringSpec {
+    /// Fixed end [x, y] in metres.
+    pub anchor: [f64; 2],
+    /// The body's point [x, y] at t = 0.
+    pub attach: [f64; 2],
+    /// k [N/m per metre of depth].
+    pub stiffness: f64,
+    /// L0 [m] (default: the length at t = 0).
+    pub rest_length: Option<f64>,
+    /// c [N s/m per metre of depth] (default 0).
+    pub damping: Option<f64>,
+}
+
 /// The law of a prescribed motion, `law = "..."` in a `motion` table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -311,7 +387,30 @@ pub enum ProbeKind {
     Pressure,
     /// Area of air enclosed by water (a cavity not connected to the open air) [m²].
     Bubble,
+    /// A `component` of the load the water puts on a `body`: "fx", "fy" [N per metre of
+    /// depth] or "moment" [N m/m] about `about`, each whole or as its "_pressure" or
+    /// "_viscous" part ("fx_pressure", ...).
+    Force,
+    /// A `component` of a `body`'s motion: "surge" or "heave", its centre of mass's
+    /// displacement from where it started [m], or "roll", its angle [°, counter-clockwise].
+    Motion,
 }
+
+/// What a force probe can read: the force's components and the moment, whole or in parts.
+pub const FORCE_COMPONENTS: &[&str] = &[
+    "fx",
+    "fy",
+    "moment",
+    "fx_pressure",
+    "fy_pressure",
+    "moment_pressure",
+    "fx_viscous",
+    "fy_viscous",
+    "moment_viscous",
+];
+
+/// What a motion probe can read.
+pub const MOTION_COMPONENTS: &[&str] = &["surge", "heave", "roll"];
 
 /// Where a front probe's water comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
@@ -348,6 +447,12 @@ pub struct ProbeSpec {
     pub diameter: Option<f64>,
     /// Transducer: the face's normal, into the water; found by itself on a tank wall.
     pub normal: Option<[f64; 2]>,
+    /// Force and motion probes: the name of the `[[body]]` they read, and which component.
+    pub body: Option<String>,
+    pub component: Option<String>,
+    /// Force probe: the point [x, y] the moment is taken about (default: the body's centre of
+    /// mass, where it is).
+    pub about: Option<[f64; 2]>,
 }
 
 #[derive(Debug, Clone, Deserialize)]

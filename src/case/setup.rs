@@ -2,8 +2,9 @@
 
 use super::Case;
 use super::bodies::{Shape, Solid, solids};
+use super::free_bodies::free_solids;
 use super::schema::{RectSpec, WallCondition};
-use crate::sph::bodies::{Bodies, Body};
+use crate::sph::bodies::{Bodies, Body, Placement};
 use crate::sph::effects::{Tait, TankMotion};
 use crate::sph::{Fluid, Simulation, SolverConfig, Walls};
 use glam::DVec2;
@@ -19,28 +20,50 @@ pub struct Domain {
 }
 
 impl Domain {
-    /// How deep `p` lies inside a solid (where it stands at time t) or outside the tank [m]; 0
-    /// where water may be.
-    pub fn penetration(&self, p: DVec2, t: f64) -> f64 {
+    /// How deep `p` lies inside a solid (where it stands at time t; the free bodies where
+    /// `free` places them, in their order) or outside the tank [m]; 0 where water may be.
+    pub fn penetration(&self, p: DVec2, t: f64, free: &[Placement]) -> f64 {
         let mut depth = (-p.x).max(p.x - self.width).max(-p.y);
         if self.roof {
             depth = depth.max(p.y - self.height);
         }
+        let mut free = free.iter();
         for o in &self.solids {
-            depth = depth.max(o.depth(p, t));
+            let at = o.free.as_ref().and_then(|_| free.next().copied());
+            depth = depth.max(o.depth(p, t, at));
         }
         depth.max(0.0)
     }
 
     /// Whether `p` lies in the water's space at time t: inside the tank walls (above the side
-    /// walls too if the tank is open) and outside every solid.
-    pub fn contains(&self, p: DVec2, t: f64) -> bool {
-        self.penetration(p, t) == 0.0
+    /// walls too if the tank is open) and outside every solid (`free` as for
+    /// [`Domain::penetration`]).
+    pub fn contains(&self, p: DVec2, t: f64, free: &[Placement]) -> bool {
+        self.penetration(p, t, free) == 0.0
     }
 
-    /// Whether any solid moves.
+    /// Whether any solid moves by prescription (and so works on the water).
     pub fn moves(&self) -> bool {
         self.solids.iter().any(|s| s.motion.is_some())
+    }
+
+    /// The placements of the free bodies whose centres of mass are at `states` (centre, angle),
+    /// in their order: what a snapshot keeps of them.
+    pub fn free_placements(&self, states: &[(DVec2, f64)]) -> Vec<Placement> {
+        self.solids
+            .iter()
+            .filter_map(|o| o.free.as_ref())
+            .zip(states)
+            .map(|(b, &(centre, angle))| {
+                Placement::rigid(
+                    b.rest_centre,
+                    centre,
+                    angle,
+                    (DVec2::ZERO, 0.0),
+                    (DVec2::ZERO, 0.0),
+                )
+            })
+            .collect()
     }
 }
 
@@ -57,9 +80,15 @@ impl Case {
         }
     }
 
-    /// The obstacles and plates, with their motions.
+    /// The obstacles, plates and free bodies, with their motions.
     pub fn solids(&self) -> Vec<Solid> {
-        solids(&self.spec.obstacles, &self.spec.plates, &self.data)
+        let s = &self.spec;
+        let mut out = solids(&s.obstacles, &s.plates, &self.data);
+        out.extend(
+            free_solids(&s.bodies, &s.tank, self.dx())
+                .expect("a validated case's bodies are valid"),
+        );
+        out
     }
 
     /// Where the lid closing the air particles in lies [m] (None without the `air` effect).
@@ -230,7 +259,7 @@ impl Case {
                 });
             }
         }
-        let is_body = |o: &Solid| o.motion.is_some() || matches!(o.shape, Shape::Plate(_));
+        let is_body = |o: &Solid| o.moves() || !matches!(o.shape, Shape::Rect(_));
         for o in solids.iter().filter(|o| !is_body(o)) {
             if let Shape::Rect(r) = o.shape {
                 fixed.push(r);
@@ -257,19 +286,34 @@ impl Case {
                     (pts, area, vec![0; n])
                 }
                 Shape::Plate(p) => plate_faces(p, dx, self.wall_layers()),
+                Shape::Circle { centre, radius } => {
+                    let (pts, areas) = disc(*centre, *radius, dx);
+                    let n = pts.len();
+                    walls.mass.extend(areas.iter().map(|a| s.fluid.density * a));
+                    (pts, f64::NAN, vec![0; n])
+                }
+                Shape::Polygon(v) => {
+                    let pts = polygon_fill(&o.shape, v, dx);
+                    let n = pts.len();
+                    (pts, dx * dx, vec![0; n])
+                }
             };
-            walls
-                .mass
-                .extend(std::iter::repeat_n(s.fluid.density * area, pts.len()));
+            // A disc's rings each have their own area (set above).
+            if !area.is_nan() {
+                walls
+                    .mass
+                    .extend(std::iter::repeat_n(s.fluid.density * area, pts.len()));
+            }
             walls.pos.extend(&pts);
             bodies.rest.extend(pts);
             bodies.side.extend(sides);
             bodies.list.push(Body {
                 range: start..walls.len(),
                 motion: o.motion.clone(),
+                free: o.free.clone(),
                 plate: match o.shape {
                     Shape::Plate(p) => Some(p),
-                    Shape::Rect(_) => None,
+                    _ => None,
                 },
             });
         }
@@ -376,7 +420,7 @@ impl Cells {
 /// two-phase background pressure p_b would expand into the gap and release p_b ΔV of energy,
 /// Colagrossi & Landrini 2003), and keeping it is the lattice's own share of the domain.
 fn too_close(domain: &Domain, p: DVec2, dx: f64) -> bool {
-    if domain.solids.iter().any(|o| o.depth(p, 0.0) > 0.0) {
+    if domain.solids.iter().any(|o| o.depth(p, 0.0, None) > 0.0) {
         return true;
     }
     let half = 0.5 * dx * (1.0 - 1e-9);
@@ -394,6 +438,54 @@ fn too_close(domain: &Domain, p: DVec2, dx: f64) -> bool {
         }
     }
     across_x && across_y
+}
+
+/// A disc filled with rings of particles, dx apart from dx/2 inside its rim inwards, each ring
+/// with as many particles as fit dx apart along it; returns the points and the area of the ring
+/// each one stands for (the rings' areas sum to π R²).
+fn disc(centre: DVec2, radius: f64, dx: f64) -> (Vec<DVec2>, Vec<f64>) {
+    let rings = (radius / dx).round().max(1.0) as usize;
+    let step = radius / rings as f64;
+    let (mut pts, mut areas) = (Vec::new(), Vec::new());
+    for k in 0..rings {
+        let (outer, inner) = (radius - k as f64 * step, radius - (k + 1) as f64 * step);
+        let r = 0.5 * (outer + inner);
+        let n = ((std::f64::consts::TAU * r / step).round() as usize).max(1);
+        let area = std::f64::consts::PI * (outer * outer - inner * inner) / n as f64;
+        for j in 0..n {
+            // Alternate rings are turned by half a spacing, as bricks are laid.
+            let phi = (j as f64 + 0.5 * (k % 2) as f64) * std::f64::consts::TAU / n as f64;
+            pts.push(if n == 1 {
+                centre
+            } else {
+                centre + r * DVec2::from_angle(phi)
+            });
+            areas.push(area);
+        }
+    }
+    (pts, areas)
+}
+
+/// A polygon filled from a lattice of spacing dx over its bounding box: the points inside it.
+fn polygon_fill(shape: &Shape, corners: &[DVec2], dx: f64) -> Vec<DVec2> {
+    let lo = corners
+        .iter()
+        .copied()
+        .reduce(DVec2::min)
+        .expect("3 corners");
+    let hi = corners
+        .iter()
+        .copied()
+        .reduce(DVec2::max)
+        .expect("3 corners");
+    let (nx, ny) = (
+        ((hi.x - lo.x) / dx).ceil() as usize,
+        ((hi.y - lo.y) / dx).ceil() as usize,
+    );
+    (0..ny)
+        .flat_map(|j| (0..nx).map(move |i| lo + dx * DVec2::new(i as f64 + 0.5, j as f64 + 0.5)))
+        .filter(|&p| shape.depth(p) > 0.0)
+        .collect()
 }
 
 /// A lattice that exactly fills the rectangle with spacings as close to dx as possible; returns

@@ -10,6 +10,8 @@
 //! - in a flume with a piston wavemaker ([`Case::piston_waves`]): `waves.png`, the surface
 //!   probes (gauges) as elevations against linear wavemaker theory, with the wave height each
 //!   measured against the theory's and the wavelength from their phases ([`wave_report`]);
+//! - with free bodies: `forces.png` (the force probes), `body_motion.png` (surge and heave) and
+//!   `body_roll.png` (roll), in SI units against t with the datasets the case names;
 //! - `pressures.png`: the pressure probes: in the impact papers' form, p/(ρgH) against
 //!   T = t·sqrt(g/H), where the case's pressure data are; p/(ρgL) against T for a dam break;
 //!   pascals against seconds otherwise. A pressure probe compared with other simulations only
@@ -37,7 +39,9 @@ pub const CHART_HEIGHT: u32 = 560;
 /// Every chart the case's probes allow.
 pub fn figures(case: &Case, series: &ProbeSeries) -> Vec<Figure> {
     let mut out = Vec::new();
-    if case.piston_waves().is_some() {
+    if !case.spec.bodies.is_empty() {
+        out.extend(bodies(case, series));
+    } else if case.piston_waves().is_some() {
         out.extend(waves(case, series));
     } else if case.linear_theory().is_some() {
         out.extend(elevations(case, series));
@@ -121,6 +125,11 @@ enum Panel {
     /// A pressure probe whose datasets are all numerical: one chart each.
     PressureAlone,
     Bubbles,
+    /// Loads on bodies (force probes).
+    Forces,
+    /// Surge and heave of bodies (motion probes), and their roll.
+    Displacements,
+    Roll,
 }
 
 impl Panel {
@@ -137,6 +146,9 @@ impl Panel {
             }
             ProbeKind::Pressure => Panel::Pressures,
             ProbeKind::Bubble => Panel::Bubbles,
+            ProbeKind::Force => Panel::Forces,
+            ProbeKind::Motion if p.component.as_deref() == Some("roll") => Panel::Roll,
+            ProbeKind::Motion => Panel::Displacements,
         }
     }
 }
@@ -161,6 +173,12 @@ fn probe_label(p: &ProbeSpec) -> String {
             format!("{}, {} mm transducer at ({x}, {y}) m", p.name, 1000.0 * d)
         }
         (ProbeKind::Pressure, _, Some([x, y])) => format!("{}, ({x}, {y}) m", p.name),
+        (ProbeKind::Force | ProbeKind::Motion, _, _) => format!(
+            "{}: {} of {}",
+            p.name,
+            p.component.as_deref().unwrap_or_default(),
+            p.body.as_deref().unwrap_or_default()
+        ),
         _ => p.name.clone(),
     }
 }
@@ -770,6 +788,42 @@ fn pressures(case: &Case, series: &ProbeSeries) -> Vec<Figure> {
         });
     }
     out
+}
+
+/// The bodies' charts, in SI units against t with their datasets: `forces.png` (the force
+/// probes), `body_motion.png` (surge and heave) and `body_roll.png` (roll).
+fn bodies(case: &Case, series: &ProbeSeries) -> Vec<Figure> {
+    let charts = [
+        (
+            Panel::Forces,
+            "forces.png",
+            "Loads of the water",
+            "force [N/m], moment [N m/m]",
+        ),
+        (
+            Panel::Displacements,
+            "body_motion.png",
+            "Body motion",
+            "displacement [m]",
+        ),
+        (Panel::Roll, "body_roll.png", "Body roll", "roll [°]"),
+    ];
+    charts
+        .into_iter()
+        .filter_map(|(panel, file, what, y_label)| {
+            let all = with_data(case, series, panel, |t, v| (t, v), |_, _| true);
+            (!all.is_empty()).then(|| Figure {
+                file: file.into(),
+                chart: Chart {
+                    title: format!("{what}, {}", case.name()),
+                    x_label: "t [s]".into(),
+                    y_label: y_label.into(),
+                    series: all,
+                    ..Chart::default()
+                },
+            })
+        })
+        .collect()
 }
 
 #[cfg(test)]

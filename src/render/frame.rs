@@ -714,11 +714,17 @@ fn draw_solids(pixmap: &mut Pixmap, snap: &Snapshot, layout: &SceneLayout) {
     let wall = paint(WALL);
     // Obstacles at rest are rectangles; moving ones and plates are drawn where they are now.
     let mut moving = PathBuilder::new();
+    let mut free = snap.free_placements().into_iter();
     for o in &dom.solids {
-        match (&o.shape, &o.motion) {
-            (Shape::Rect(r), None) => solids.push((r.x, r.y)),
+        let at = o.free.as_ref().and_then(|_| free.next());
+        match (&o.shape, o.moves()) {
+            (Shape::Rect(r), false) => solids.push((r.x, r.y)),
             _ => {
-                let c = o.outline(snap.t).map(|p| layout.to_pixel(p.x, p.y));
+                let c: Vec<(f32, f32)> = o
+                    .outline(snap.t, at)
+                    .into_iter()
+                    .map(|p| layout.to_pixel(p.x, p.y))
+                    .collect();
                 moving.move_to(c[0].0, c[0].1);
                 for (x, y) in &c[1..] {
                     moving.line_to(*x, *y);

@@ -334,11 +334,12 @@ impl Session {
     pub fn summary(&self, stop: &Stop) -> RunSummary {
         let (case, sim) = (&self.case, &self.sim);
         let domain = case.domain();
+        let free = sim.free_placements();
         let particles_outside = sim
             .fluid
             .pos
             .iter()
-            .filter(|&&p| !domain.contains(p, sim.t))
+            .filter(|&&p| !domain.contains(p, sim.t, &free))
             .count();
         let w = sim.stats.worst_density;
         let air_particles = sim.air_phase().map_or(0, |a| a.gas.len());

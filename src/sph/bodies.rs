@@ -7,6 +7,7 @@
 //! acceleration the wall boundary condition reads (Adami, Hu & Adams 2012, eqs. 22 and 27).
 
 use super::memory::vec_bytes;
+use super::rigid::RigidBody;
 use glam::DVec2;
 use std::f64::consts::PI;
 use std::ops::Range;
@@ -173,6 +174,16 @@ enum PlacementKind {
         omega: f64,
         alpha: f64,
     },
+    /// A free body: turned about its centre of mass and moved with it.
+    Rigid {
+        rest_centre: DVec2,
+        centre: DVec2,
+        rot: DVec2,
+        vel: DVec2,
+        omega: f64,
+        acc: DVec2,
+        alpha: f64,
+    },
 }
 
 impl Motion {
@@ -201,6 +212,40 @@ impl Motion {
 }
 
 impl Placement {
+    /// Where a free body is now, with its rates.
+    pub fn of(body: &RigidBody) -> Self {
+        let s = &body.state;
+        Placement::rigid(
+            body.rest_centre,
+            s.centre,
+            s.angle,
+            (s.vel, s.omega),
+            (s.acc, s.alpha),
+        )
+    }
+
+    /// A free body's placement: its centre of mass moved from `rest_centre` to `centre` and the
+    /// body turned by `angle` about it, with the centre's and the angle's rates.
+    pub fn rigid(
+        rest_centre: DVec2,
+        centre: DVec2,
+        angle: f64,
+        (vel, omega): (DVec2, f64),
+        (acc, alpha): (DVec2, f64),
+    ) -> Self {
+        Placement {
+            kind: PlacementKind::Rigid {
+                rest_centre,
+                centre,
+                rot: DVec2::from_angle(angle),
+                vel,
+                omega,
+                acc,
+                alpha,
+            },
+        }
+    }
+
     /// The point at rest position `p0` (its position at t = 0).
     #[inline]
     pub fn point(&self, p0: DVec2) -> PointState {
@@ -224,6 +269,22 @@ impl Placement {
                     acc: alpha * r.perp() - omega * omega * r,
                 }
             }
+            PlacementKind::Rigid {
+                rest_centre,
+                centre,
+                rot,
+                vel,
+                omega,
+                acc,
+                alpha,
+            } => {
+                let r = rot.rotate(p0 - rest_centre);
+                PointState {
+                    pos: centre + r,
+                    vel: vel + omega * r.perp(),
+                    acc: acc + alpha * r.perp() - omega * omega * r,
+                }
+            }
         }
     }
 
@@ -234,6 +295,12 @@ impl Placement {
             PlacementKind::Turn { pivot, rot, .. } => {
                 pivot + DVec2::new(rot.x, -rot.y).rotate(p - pivot)
             }
+            PlacementKind::Rigid {
+                rest_centre,
+                centre,
+                rot,
+                ..
+            } => rest_centre + DVec2::new(rot.x, -rot.y).rotate(p - centre),
         }
     }
 }
@@ -257,13 +324,31 @@ impl Plate {
     }
 }
 
-/// One body: its wall particles, how it moves (None: it stands still), whether it is a plate.
+/// One body: its wall particles, how it moves (a prescribed `motion`, moved by the water as a
+/// `free` body, or neither: it stands still), whether it is a plate.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Body {
     /// Its particles, indices into the walls.
     pub range: Range<usize>,
     pub motion: Option<Motion>,
+    pub free: Option<RigidBody>,
     pub plate: Option<Plate>,
+}
+
+impl Body {
+    /// Whether it moves, by prescription or freely.
+    pub fn moves(&self) -> bool {
+        self.motion.is_some() || self.free.is_some()
+    }
+
+    /// Where it is at time t (None: where it was set up).
+    pub fn placement(&self, t: f64) -> Option<Placement> {
+        match (&self.motion, &self.free) {
+            (Some(m), _) => Some(m.at(t)),
+            (None, Some(free)) => Some(Placement::of(free)),
+            (None, None) => None,
+        }
+    }
 }
 
 /// The bodies of a case with their particles' rest positions and current kinematics.
@@ -314,7 +399,21 @@ impl Bodies {
 
     /// Whether any body moves.
     pub fn any_moving(&self) -> bool {
-        self.list.iter().any(|b| b.motion.is_some())
+        self.list.iter().any(Body::moves)
+    }
+
+    /// Whether any body is free.
+    pub fn any_free(&self) -> bool {
+        self.list.iter().any(|b| b.free.is_some())
+    }
+
+    /// The free bodies, in the order of the list.
+    pub fn free(&self) -> impl Iterator<Item = &RigidBody> {
+        self.list.iter().filter_map(|b| b.free.as_ref())
+    }
+
+    pub fn free_mut(&mut self) -> impl Iterator<Item = &mut RigidBody> {
+        self.list.iter_mut().filter_map(|b| b.free.as_mut())
     }
 
     /// Whether any body is a thin plate.
@@ -348,9 +447,10 @@ impl Bodies {
     pub fn place(&mut self, t: f64, pos: &mut [DVec2]) -> bool {
         let mut moved = false;
         for (k, body) in self.list.iter().enumerate() {
-            let Some(motion) = &body.motion else { continue };
+            let Some(at) = body.placement(t) else {
+                continue;
+            };
             moved = true;
-            let at = motion.at(t);
             for w in body.range.clone() {
                 let p = at.point(self.rest[w - self.first]);
                 pos[w] = p.pos;

@@ -12,6 +12,7 @@
 //! density and velocity stable; updating both from one stale evaluation would amount to forward
 //! Euler for sound waves and grow without bound.
 
+use super::bodies::{Bodies, Placement};
 use super::cavities::{Opening, Spread};
 use super::config::SolverConfig;
 use super::effects::BodyForce;
@@ -26,6 +27,7 @@ use super::neighbours::{
 use super::particles::{
     Departures, Exit, Fluid, ParticleArrays, ParticleArraysView, Rates, WallState, Walls,
 };
+use super::rigid::{self, Contact, FluidLoads, Loads, RigidState, WallLoad};
 use super::scheme::{self, DensitySums, Isa, Scheme};
 use super::timing::{Phase, PhaseTimes, StepClock};
 use glam::DVec2;
@@ -96,10 +98,13 @@ pub struct SolverState {
     pub air_phase: Option<AirPhaseState>,
     /// The water that has left an open tank.
     pub left: Departures,
+    /// The free bodies now, and where they were when the lists were last built.
+    pub bodies: Vec<RigidState>,
+    pub bodies_at_build: Vec<RigidState>,
 }
 
 /// [`SolverState`] borrowed, from a running simulation or a saved state: what a checkpoint writes.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct SolverView<'a> {
     pub fluid: ParticleArraysView<'a>,
     pub t: f64,
@@ -112,6 +117,8 @@ pub struct SolverView<'a> {
     pub air_a0: &'a [f64],
     pub air_phase: Option<AirPhaseView<'a>>,
     pub left: Departures,
+    pub bodies: Vec<RigidState>,
+    pub bodies_at_build: &'a [RigidState],
 }
 
 impl SolverView<'_> {
@@ -131,6 +138,8 @@ impl SolverView<'_> {
             },
             air_phase: self.air_phase.map(|a| a.to_state()),
             left: self.left,
+            bodies: self.bodies.clone(),
+            bodies_at_build: self.bodies_at_build.to_vec(),
         }
     }
 }
@@ -149,6 +158,8 @@ impl SolverState {
             air_a0: &self.air.a0,
             air_phase: self.air_phase.as_ref().map(AirPhaseState::view),
             left: self.left,
+            bodies: self.bodies.clone(),
+            bodies_at_build: &self.bodies_at_build,
         }
     }
 }
@@ -189,6 +200,13 @@ pub struct Simulation {
     /// Where water leaves the tank (nowhere for a closed one), and what has.
     exit: Exit,
     left: Departures,
+    /// With free bodies: the water's load on every body of the last force evaluation, the
+    /// per-particle loads it was summed from, each free body's contact with the tank, and the
+    /// free bodies' states when the lists were last built.
+    loads: Vec<FluidLoads>,
+    wall_loads: Vec<WallLoad>,
+    contacts: Vec<Contact>,
+    free_at_build: Vec<RigidState>,
 }
 
 impl Simulation {
@@ -232,7 +250,11 @@ impl Simulation {
         walls.mass.shrink_to_fit();
         let scheme = scheme::assemble(&config, Isa::from_env());
         let body = config.effects.body_force();
-        let effects_dt_limit = config.effects.dt_limit(&config.terms());
+        let contacts = contacts(&walls, &config);
+        let effects_dt_limit = config
+            .effects
+            .dt_limit(&config.terms())
+            .min(contact_dt_limit(&walls, &contacts));
         let opening = if config.roof {
             Opening::Closed
         } else {
@@ -296,9 +318,17 @@ impl Simulation {
             air_phase,
             exit,
             left: Departures::default(),
+            loads: Vec::new(),
+            wall_loads: Vec::new(),
+            contacts,
+            free_at_build: Vec::new(),
         };
+        if sim.walls.bodies.any_free() {
+            sim.wall_loads = vec![WallLoad::default(); n_walls];
+        }
         sim.rebuild_neighbours();
         sim.forces();
+        sim.measure_loads();
         sim.density_rate();
         sim.finish_step();
         sim
@@ -318,6 +348,8 @@ impl Simulation {
             air_a0: self.air.as_ref().map_or(&[], |a| a.a0()),
             air_phase: self.air_phase.as_ref().map(AirPhase::view),
             left: self.left,
+            bodies: self.walls.bodies.free().map(|b| b.state).collect(),
+            bodies_at_build: &self.free_at_build,
         }
     }
 
@@ -339,6 +371,13 @@ impl Simulation {
                 self.fluid.len()
             ));
         }
+        let free = self.walls.bodies.free().count();
+        if s.bodies.len() != free || s.bodies_at_build.len() != free {
+            return Err(format!(
+                "the checkpoint holds {} free bodies, the case sets up {free}",
+                s.bodies.len()
+            ));
+        }
         self.left = s.left;
         let n = s.fluid.len();
         self.fluid.p_term.truncate(n);
@@ -352,13 +391,16 @@ impl Simulation {
         let built_at = s.neighbours.built_at;
         let moving = self.walls.bodies.any_moving();
         if moving {
+            self.set_free_states(&s.bodies_at_build);
             self.walls.bodies.place(built_at, &mut self.walls.pos);
             self.walls_at_build = self.walls.pos[self.walls.bodies.first..].to_vec();
+            self.free_at_build = s.bodies_at_build;
         }
         let plates = self.walls.bodies.plates();
         self.nb
             .restore(s.neighbours, &self.fluid.pos, &self.walls.pos, plates)?;
         if moving {
+            self.set_free_states(&s.bodies);
             self.walls.bodies.place(self.t, &mut self.walls.pos);
             self.measure_wall_moves();
         }
@@ -380,6 +422,75 @@ impl Simulation {
             }
         }
         Ok(())
+    }
+
+    fn set_free_states(&mut self, states: &[RigidState]) {
+        for (b, s) in self.walls.bodies.free_mut().zip(states) {
+            b.state = *s;
+        }
+    }
+
+    /// The water's load on each body (in the order of `walls.bodies.list`) at the last force
+    /// evaluation, the half step of the last step; empty unless some body is free.
+    pub fn body_loads(&self) -> &[FluidLoads] {
+        &self.loads
+    }
+
+    /// Where the free bodies are now, in their order.
+    pub fn free_placements(&self) -> Vec<Placement> {
+        self.walls.bodies.free().map(Placement::of).collect()
+    }
+
+    /// Momentum of the water and of the free bodies [kg m/s per metre of depth] (sequential
+    /// sums: the same on any number of threads).
+    pub fn momentum(&self) -> DVec2 {
+        let water: DVec2 = self.fluid.vel.iter().copied().sum();
+        let bodies: DVec2 = self.walls.bodies.free().map(|b| b.momentum()).sum();
+        self.fluid.mass * water + bodies
+    }
+
+    /// The water's load on every body from the force pass just made (with free bodies only).
+    fn measure_loads(&mut self) {
+        if self.wall_loads.is_empty() {
+            return;
+        }
+        let first = self.walls.bodies.first;
+        self.scheme.wall_loads(
+            &self.nb,
+            &self.fluid,
+            &self.walls,
+            first,
+            &mut self.wall_loads,
+        );
+        self.loads = body_loads(&self.walls.bodies, &self.walls.pos, &self.wall_loads);
+    }
+
+    /// The free bodies' kick with the loads of the half step (the water's, gravity with the
+    /// frame's acceleration, springs, contact with the tank), then their second half drift.
+    fn kick_bodies(&mut self, dt: f64) {
+        if self.wall_loads.is_empty() {
+            return;
+        }
+        self.measure_loads();
+        let body_force = self.body.at(self.t);
+        let (tank, roof) = (self.config.tank, self.config.roof);
+        let Walls { pos, bodies, .. } = &mut self.walls;
+        let first = bodies.first;
+        let mut contacts = self.contacts.iter();
+        for (b, water) in bodies.list.iter_mut().zip(&self.loads) {
+            let Some(free) = &mut b.free else { continue };
+            let contact = contacts.next().expect("one contact per free body");
+            let centre = free.state.centre;
+            let rest = &bodies.rest[b.range.start - first..b.range.end - first];
+            let vel: Vec<DVec2> = rest.iter().map(|&p0| free.point(p0).1).collect();
+            let vel = vel.into_iter();
+            let loads = water.total().moved(DVec2::ZERO, centre)
+                + Loads::at(free.mass * body_force, centre, centre)
+                + free.spring_loads()
+                + rigid::tank_contact(contact, centre, &pos[b.range.clone()], vel, tank, roof);
+            free.kick(loads, dt);
+            free.drift(0.5 * dt);
+        }
     }
 
     /// The air particles (with the `air` effect).
@@ -500,16 +611,19 @@ impl Simulation {
     /// The power the moving walls deliver to the fluid through pressure [W per metre of depth]:
     /// −Σ_w F_w·v_w over the wall particles (0 if nothing moves).
     pub fn moving_wall_power(&self) -> f64 {
-        let vel = &self.walls.bodies.vel;
-        if vel.is_empty() {
+        let bodies = &self.walls.bodies;
+        if bodies.vel.is_empty() || !bodies.list.iter().any(|b| b.motion.is_some()) {
             return 0.0;
         }
-        // A sequential sum: the same answer on any number of threads.
-        -self
-            .wall_forces()
+        // Free bodies exchange energy with the water, counted in theirs: only the prescribed
+        // ones work on the system. A sequential sum: the same answer on any number of threads.
+        let forces = self.wall_forces();
+        -bodies
+            .list
             .iter()
-            .zip(vel)
-            .map(|(f, v)| f.dot(*v))
+            .filter(|b| b.motion.is_some())
+            .flat_map(|b| b.range.clone())
+            .map(|w| forces[w].dot(bodies.vel[w]))
             .sum::<f64>()
     }
 
@@ -541,6 +655,7 @@ impl Simulation {
         self.ensure_neighbours();
         clock.lap(Phase::Neighbours);
         self.forces_with(clock);
+        self.kick_bodies(dt);
         // Kick and second half drift in one pass, measuring |v|² and |a|² for the next dt, and
         // how far the particles have moved since the neighbour lists were built.
         let (max_v2, max_a2, out) =
@@ -607,6 +722,7 @@ impl Simulation {
         if let Some(gas) = &mut self.air_phase {
             gas.drift_half(half);
         }
+        self.walls.bodies.free_mut().for_each(|b| b.drift(half));
     }
 
     /// Drops the particles that have left the tank over its walls from the solver, counting them
@@ -675,6 +791,8 @@ impl Simulation {
             self.walls_at_build.clear();
             self.walls_at_build
                 .extend_from_slice(&self.walls.pos[b.first..]);
+            self.free_at_build.clear();
+            self.free_at_build.extend(b.free().map(|f| f.state));
         }
         if let Some(gas) = &mut self.air_phase {
             gas.rebuild(&self.fluid, &self.nb, &self.walls);
@@ -778,6 +896,60 @@ impl Simulation {
             };
         }
     }
+}
+
+/// Each body's water load from the loads on its particles (at `pos`), summed in particle order:
+/// the same answer on any number of threads.
+fn body_loads(bodies: &Bodies, pos: &[DVec2], per_wall: &[WallLoad]) -> Vec<FluidLoads> {
+    bodies
+        .list
+        .iter()
+        .map(|b| {
+            let mut sum = FluidLoads::default();
+            for w in b.range.clone() {
+                sum.pressure += Loads::at(per_wall[w].pressure, pos[w], DVec2::ZERO);
+                sum.viscous += Loads::at(per_wall[w].viscous, pos[w], DVec2::ZERO);
+            }
+            sum
+        })
+        .collect()
+}
+
+/// Each free body's contact with the tank: as stiff as the water (ρ0 c0², see [`Contact`]), and
+/// damped critically for one particle's share of the body's mass.
+fn contacts(walls: &Walls, config: &SolverConfig) -> Vec<Contact> {
+    let k = config.eos.rho0 * config.c0 * config.c0;
+    walls
+        .bodies
+        .list
+        .iter()
+        .filter_map(|b| {
+            b.free.as_ref().map(|f| Contact {
+                stiffness: k,
+                damping: 2.0 * (k * f.mass / b.range.len() as f64).sqrt(),
+                friction: f.friction,
+                reach: rigid::CONTACT_REACH * config.dx,
+            })
+        })
+        .collect()
+}
+
+/// The step that resolves a free body's bounce on a face: half of 1/ω, ω² = k n / M with n ≈
+/// 2 √N of its N particles touching (one face of a compact body), so that a contact lasts some
+/// six steps.
+fn contact_dt_limit(walls: &Walls, contacts: &[Contact]) -> f64 {
+    walls
+        .bodies
+        .list
+        .iter()
+        .filter(|b| b.free.is_some())
+        .zip(contacts)
+        .map(|(b, c)| {
+            let f = b.free.as_ref().expect("filtered");
+            let touching = 2.0 * (b.range.len() as f64).sqrt();
+            0.5 * (f.mass / (c.stiffness * touching)).sqrt()
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// The larger |ρ/ρ0 − 1| of two (value, particle) pairs, ties to the lower index so that the

@@ -10,6 +10,7 @@ pub mod kernel;
 pub mod memory;
 pub mod neighbours;
 pub mod particles;
+pub mod rigid;
 pub mod scheme;
 pub mod timing;
 pub mod walls;

@@ -9,6 +9,7 @@ use super::effects::{self, DensityTerm, MomentumTerm, Pair, Tait, WithTerms};
 use super::kernel::{Kernel, WithKernel};
 use super::neighbours::{BlockLists, CHUNK, Near, NeighbourLists, Neighbourhood};
 use super::particles::{Fluid, WallState, Walls};
+use super::rigid::WallLoad;
 use super::walls::{self, AtRest, Moving, WallKinematics};
 use glam::DVec2;
 use rayon::prelude::*;
@@ -53,6 +54,18 @@ pub trait Scheme: Send + Sync {
     /// The force the fluid exerts by pressure on each wall particle: the reaction to the wall
     /// terms of the momentum equation, for the loads on bodies and the work moving walls do.
     fn wall_forces(&self, nb: &Neighbourhood, fluid: &Fluid, walls: &Walls, out: &mut [DVec2]);
+    /// The force the fluid exerts on each wall particle from `from` on, in its pressure and
+    /// viscous parts (zero before `from`): the exact reaction to the wall terms of
+    /// [`Scheme::accelerations`] with the same state, so that bodies and water exchange momentum
+    /// without loss.
+    fn wall_loads(
+        &self,
+        nb: &Neighbourhood,
+        fluid: &Fluid,
+        walls: &Walls,
+        from: usize,
+        out: &mut [WallLoad],
+    );
     /// The instruction set its loops run on.
     fn isa(&self) -> Isa;
 }
@@ -290,6 +303,54 @@ where
                 }
             });
             force
+        });
+    }
+
+    fn wall_loads(
+        &self,
+        nb: &Neighbourhood,
+        fluid: &Fluid,
+        walls: &Walls,
+        from: usize,
+        out: &mut [WallLoad],
+    ) {
+        let m = fluid.mass;
+        nb.wall_lists.par_map(out, |w, near_fluid, _| {
+            let mut load = WallLoad::default();
+            if w < from {
+                return load;
+            }
+            let xw = walls.pos[w];
+            let WallState {
+                rho: rho_w,
+                p_term: p_term_w,
+                ghost_vel,
+                ..
+            } = walls.state[w];
+            let m_w = walls.mass[w];
+            near_fluid.for_each(|f| {
+                // The terms of the fluid particle's acceleration (see `acceleration`), negated
+                // and times its mass.
+                let r = fluid.pos[f] - xw;
+                let r2 = r.length_squared();
+                if r2 < self.support2 {
+                    let grad_factor = self.kernel.wall_grad_factor(r2.sqrt());
+                    let grad = r * grad_factor;
+                    let (p_term_f, rho_f) = (wall_side_p_term(fluid.p_term[f]), fluid.rho[f]);
+                    load.pressure += m * F::pair(m_w, p_term_f, p_term_w, rho_f, rho_w, grad);
+                    load.viscous -= m * self.wall_viscosity.acc(&Pair {
+                        r,
+                        r2,
+                        grad,
+                        grad_factor,
+                        v_ij: fluid.vel[f] - ghost_vel,
+                        rho_i: rho_f,
+                        rho_j: rho_w,
+                        mass_j: m_w,
+                    });
+                }
+            });
+            load
         });
     }
 

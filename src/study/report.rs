@@ -104,7 +104,7 @@ pub fn targets(case: &Case, until: f64) -> Vec<Target> {
         let reach = match p.kind {
             ProbeKind::Front => s.tank.width,
             ProbeKind::Surface => s.tank.height,
-            ProbeKind::Pressure | ProbeKind::Bubble => f64::INFINITY,
+            _ => f64::INFINITY,
         };
         let shown = |d: &Dataset| {
             let pts = d
@@ -129,7 +129,7 @@ pub fn targets(case: &Case, until: f64) -> Vec<Target> {
         let symbol = match p.kind {
             ProbeKind::Front => "z".to_string(),
             ProbeKind::Surface => "h".to_string(),
-            ProbeKind::Pressure | ProbeKind::Bubble => p.name.clone(),
+            _ => p.name.clone(),
         };
         let (quantity, unit) = match units {
             Units::Nondimensional { .. } => (format!("{symbol}/L"), format!("{symbol}/L")),

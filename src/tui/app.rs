@@ -531,8 +531,10 @@ impl App {
             ProbeKind::Pressure if l.case.compared_with_simulations_only(&probes[k].name) => 3,
             ProbeKind::Pressure => 2,
             ProbeKind::Bubble => 4,
+            ProbeKind::Force => 5,
+            ProbeKind::Motion => 6,
         };
-        (0..5)
+        (0..7)
             .map(|g| {
                 (0..probes.len())
                     .filter(|&k| group(k) == g)
@@ -634,6 +636,7 @@ mod tests {
                 "diving_bell",
                 "diving_bell_air",
                 "drop_on_pool",
+                "floating_box",
                 "sloshing",
                 "still_water",
                 "wave_flume"

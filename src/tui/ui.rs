@@ -450,6 +450,7 @@ impl GraphUnits {
             (Scaling::DamBreak { a }, ProbeKind::Bubble) => v / (a * a),
             (Scaling::Impact { height, rho }, ProbeKind::Pressure) => v / (rho * self.g * height),
             (Scaling::Impact { height, .. }, ProbeKind::Bubble) => v / (height * height),
+            (_, ProbeKind::Force | ProbeKind::Motion) => v,
             (Scaling::Impact { height, .. }, _) => v / height,
             (Scaling::Si, _) => v,
         }
@@ -475,6 +476,8 @@ impl GraphUnits {
             (Scaling::Si, ProbeKind::Surface) => "height [m]",
             (Scaling::Si, ProbeKind::Front) => "front [m]",
             (Scaling::Si, ProbeKind::Bubble) => "bubble [m²]",
+            (_, ProbeKind::Force) => "load [N/m, N m/m]",
+            (_, ProbeKind::Motion) => "surge, heave [m], roll [°]",
         }
     }
     /// The info pane's sentence on the graph's units, if they are not SI.
@@ -544,7 +547,7 @@ fn graph_panel(f: &mut Frame, app: &App, area: Rect) {
     let reach = match kind {
         ProbeKind::Front => case.spec.tank.width,
         ProbeKind::Surface => case.spec.tank.height,
-        ProbeKind::Pressure | ProbeKind::Bubble => f64::INFINITY,
+        _ => f64::INFINITY,
     };
     for (n, r) in case
         .references
@@ -899,7 +902,19 @@ pub fn effect_equation(case: &Case, effect: &EffectInfo) -> [String; 2] {
 }
 
 fn probe_description(p: &crate::case::schema::ProbeSpec, dx: f64) -> String {
+    let body = p.body.as_deref().unwrap_or_default();
+    let component = p.component.as_deref().unwrap_or_default();
     match p.kind {
+        ProbeKind::Force => format!(
+            "{}: {component} of the water's load on body {body} (pressure and viscous forces on its \
+             particles) [N/m or N m/m]",
+            p.name
+        ),
+        ProbeKind::Motion => format!(
+            "{}: {component} of body {body} (its centre of mass from where it started [m], roll \
+             [°])",
+            p.name
+        ),
         ProbeKind::Front if p.from == Some(FrontFrom::Right) => format!(
             "{}: wave front travelling back from the right wall, the smallest x from which the \
              line y = {:.4} m is wet up to that wall [m]",

@@ -1,0 +1,478 @@
+//! Free rigid bodies, moved by the water, gravity, springs and contact: Newton's and Euler's
+//! equations for the centre of mass and the angle, advanced by the water's own splitting (half
+//! drift, kick with the loads of the half step, half drift; see [`crate::sph::integrator`]).
+//!
+//! The water's load on a body is the reaction to the body's wall terms in the water's momentum
+//! equation, summed over its particles, so that the two are equal and opposite: what the water
+//! gains, the body loses (Monaghan, Kos & Issa 2003, J. Waterway Port Coastal Ocean Eng. 129,
+//! eq. 3.3, with Adami et al. 2012's walls as the body's boundary).
+//!
+//! In 2D a body has three degrees of freedom, surge (x), heave (y) and roll (the angle); a
+//! [`Dofs`] says which are free, a hinge makes roll about a fixed point the only one.
+
+use glam::DVec2;
+
+/// Which degrees of freedom a body has (true: free).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Dofs {
+    pub surge: bool,
+    pub heave: bool,
+    pub roll: bool,
+}
+
+impl Dofs {
+    pub const ALL: Dofs = Dofs {
+        surge: true,
+        heave: true,
+        roll: true,
+    };
+}
+
+/// A linear spring (or mooring line) from a fixed anchor to a point of the body, with a dashpot:
+/// F = −(k (L − L0) + c dL/dt) along the line, pulling and pushing alike.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Spring {
+    pub anchor: DVec2,
+    /// The body's point at rest (t = 0).
+    pub attach: DVec2,
+    /// k [N/m per metre of depth].
+    pub stiffness: f64,
+    /// L0 [m].
+    pub rest_length: f64,
+    /// c [N s/m per metre of depth].
+    pub damping: f64,
+}
+
+impl Spring {
+    /// The spring's force on the body at the attachment point `p` moving at `v`.
+    pub fn force(&self, p: DVec2, v: DVec2) -> DVec2 {
+        let d = p - self.anchor;
+        let length = d.length();
+        if length <= 0.0 {
+            return DVec2::ZERO;
+        }
+        let u = d / length;
+        -(self.stiffness * (length - self.rest_length) + self.damping * v.dot(u)) * u
+    }
+
+    /// k (L − L0)² / 2 at the attachment point `p`.
+    pub fn energy(&self, p: DVec2) -> f64 {
+        let stretch = (p - self.anchor).length() - self.rest_length;
+        0.5 * self.stiffness * stretch * stretch
+    }
+}
+
+/// Where a body is and how it moves: its centre of mass, its angle (counter-clockwise from its
+/// rest orientation), their rates, and the accelerations of the last kick (which the walls'
+/// pressure extrapolation reads, Adami et al. 2012 eq. 27).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RigidState {
+    pub centre: DVec2,
+    pub angle: f64,
+    pub vel: DVec2,
+    pub omega: f64,
+    pub acc: DVec2,
+    pub alpha: f64,
+}
+
+/// A force and its moment about the body's centre of mass [N, N m, per metre of depth].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Loads {
+    pub force: DVec2,
+    pub moment: f64,
+}
+
+impl Loads {
+    /// The load of `force` acting at `at` on a body whose centre of mass is `centre`.
+    pub fn at(force: DVec2, at: DVec2, centre: DVec2) -> Self {
+        Loads {
+            force,
+            moment: (at - centre).perp_dot(force),
+        }
+    }
+}
+
+impl Loads {
+    /// The same load with its moment taken about `to` instead of about `from`.
+    pub fn moved(self, from: DVec2, to: DVec2) -> Self {
+        Loads {
+            force: self.force,
+            moment: self.moment + (from - to).perp_dot(self.force),
+        }
+    }
+}
+
+/// The force the fluid exerts on one wall particle [N per metre of depth].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WallLoad {
+    pub pressure: DVec2,
+    pub viscous: DVec2,
+}
+
+/// The water's load on one body, in its pressure and viscous parts, moments about the origin.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FluidLoads {
+    pub pressure: Loads,
+    pub viscous: Loads,
+}
+
+impl FluidLoads {
+    pub fn total(&self) -> Loads {
+        self.pressure + self.viscous
+    }
+}
+
+/// The contact load on a free body (moment about its centre of mass) from the tank's floor,
+/// side walls and roof (if `roof`), [x0, x1, y0, y1] = `tank`, on its particles at `pos`
+/// moving at `vel`.
+pub fn tank_contact(
+    contact: &Contact,
+    centre: DVec2,
+    pos: &[DVec2],
+    vel: impl Iterator<Item = DVec2>,
+    tank: [f64; 4],
+    roof: bool,
+) -> Loads {
+    let [x0, x1, y0, y1] = tank;
+    let mut loads = Loads::default();
+    for (&p, v) in pos.iter().zip(vel) {
+        // Distance to each face and the face's normal into the tank.
+        let faces = [
+            (p.y - y0, DVec2::Y),
+            (p.x - x0, DVec2::X),
+            (x1 - p.x, -DVec2::X),
+            (if roof { y1 - p.y } else { f64::INFINITY }, -DVec2::Y),
+        ];
+        for (distance, n) in faces {
+            let depth = contact.reach - distance;
+            if depth > 0.0 {
+                loads += Loads::at(contact.force(depth, n, v), p, centre);
+            }
+        }
+    }
+    loads
+}
+
+impl std::ops::Add for Loads {
+    type Output = Loads;
+    fn add(self, o: Loads) -> Loads {
+        Loads {
+            force: self.force + o.force,
+            moment: self.moment + o.moment,
+        }
+    }
+}
+
+impl std::ops::AddAssign for Loads {
+    fn add_assign(&mut self, o: Loads) {
+        *self = *self + o;
+    }
+}
+
+/// A free body's constants and its state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RigidBody {
+    /// [kg per metre of depth].
+    pub mass: f64,
+    /// About the centre of mass [kg m² per metre of depth].
+    pub inertia: f64,
+    /// The centre of mass at rest (t = 0).
+    pub rest_centre: DVec2,
+    pub dofs: Dofs,
+    /// A fixed point the body turns about (then roll is its only freedom).
+    pub hinge: Option<DVec2>,
+    pub springs: Vec<Spring>,
+    /// Coulomb's coefficient against walls and other bodies.
+    pub friction: f64,
+    pub state: RigidState,
+}
+
+/// Friction of a body that does not say: wet wood or plastic on glass lies around 0.2-0.4.
+pub const DEFAULT_FRICTION: f64 = 0.3;
+
+impl RigidBody {
+    /// A body at rest where it was set up, moving at `vel` and turning at `omega`.
+    pub fn new(mass: f64, inertia: f64, centre: DVec2, dofs: Dofs, vel: DVec2, omega: f64) -> Self {
+        let mut body = RigidBody {
+            mass,
+            inertia,
+            rest_centre: centre,
+            dofs,
+            hinge: None,
+            springs: Vec::new(),
+            friction: DEFAULT_FRICTION,
+            state: RigidState {
+                centre,
+                ..RigidState::default()
+            },
+        };
+        body.state.vel = body.free_part(vel);
+        body.state.omega = if dofs.roll { omega } else { 0.0 };
+        body
+    }
+
+    /// Where the body's point at rest position `p0` is now, and its velocity.
+    pub fn point(&self, p0: DVec2) -> (DVec2, DVec2) {
+        let s = &self.state;
+        let r = DVec2::from_angle(s.angle).rotate(p0 - self.rest_centre);
+        (s.centre + r, s.vel + s.omega * r.perp())
+    }
+
+    /// x ← x + dt/2 v for the centre and θ ← θ + dt/2 ω (about the hinge, if any).
+    pub fn drift(&mut self, half: f64) {
+        let s = &mut self.state;
+        s.angle += half * s.omega;
+        match self.hinge {
+            Some(h) => {
+                let r = DVec2::from_angle(s.angle).rotate(self.rest_centre - h);
+                s.centre = h + r;
+                s.vel = s.omega * r.perp();
+            }
+            None => s.centre += half * s.vel,
+        }
+    }
+
+    /// v ← v + dt F/M and ω ← ω + dt T/I for the free degrees of freedom, from the loads of the
+    /// half step (Newton and Euler; about a hinge, T and I are taken about it, with I + M r²).
+    pub fn kick(&mut self, loads: Loads, dt: f64) {
+        let s = &mut self.state;
+        match self.hinge {
+            Some(h) => {
+                let r = s.centre - h;
+                let moment = loads.moment + r.perp_dot(loads.force);
+                s.alpha = moment / (self.inertia + self.mass * r.length_squared());
+                let omega = s.omega;
+                s.omega += dt * s.alpha;
+                s.acc = s.alpha * r.perp() - omega * omega * r;
+                s.vel = s.omega * r.perp();
+            }
+            None => {
+                let acc = loads.force / self.mass;
+                s.acc = DVec2::new(
+                    if self.dofs.surge { acc.x } else { 0.0 },
+                    if self.dofs.heave { acc.y } else { 0.0 },
+                );
+                s.alpha = if self.dofs.roll {
+                    loads.moment / self.inertia
+                } else {
+                    0.0
+                };
+                s.vel += dt * s.acc;
+                s.omega += dt * s.alpha;
+            }
+        }
+    }
+
+    fn free_part(&self, v: DVec2) -> DVec2 {
+        DVec2::new(
+            if self.dofs.surge { v.x } else { 0.0 },
+            if self.dofs.heave { v.y } else { 0.0 },
+        )
+    }
+
+    /// The springs' loads now.
+    pub fn spring_loads(&self) -> Loads {
+        let mut loads = Loads::default();
+        for s in &self.springs {
+            let (p, v) = self.point(s.attach);
+            loads += Loads::at(s.force(p, v), p, self.state.centre);
+        }
+        loads
+    }
+
+    /// Kinetic energy, potential energy in the body force `g`, and the springs' elastic energy.
+    pub fn energy(&self, g: DVec2) -> f64 {
+        let s = &self.state;
+        let springs: f64 = self
+            .springs
+            .iter()
+            .map(|sp| sp.energy(self.point(sp.attach).0))
+            .sum();
+        0.5 * self.mass * s.vel.length_squared() + 0.5 * self.inertia * s.omega * s.omega
+            - self.mass * g.dot(s.centre)
+            + springs
+    }
+
+    /// Momentum [kg m/s per metre of depth].
+    pub fn momentum(&self) -> DVec2 {
+        self.mass * self.state.vel
+    }
+}
+
+/// How close a body particle's centre comes to a face before contact pushes it back, in dx: a
+/// body's particles stand dx/2 inside its surface, so at 1.5 dx one layer of water particles
+/// stays between its surface and the face. Closing that last gap would crush the layer: a box
+/// of density 1200 settling at reach 0.5 dx compressed the water under it by 11% (the health
+/// check's band is 10%).
+pub const CONTACT_REACH: f64 = 1.5;
+
+/// Contact between a body's particles and the solids around it: a spring-dashpot along the
+/// normal and friction along the face, the discrete-element model of Cundall & Strack (1979,
+/// Géotechnique 29) that SPH codes couple to floating bodies (Canelas et al. 2016, Int. J. Numer.
+/// Meth. Fluids 80). A body particle touches a face when its centre comes within `reach` of it
+/// ([`CONTACT_REACH`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Contact {
+    /// Normal stiffness per particle [N/m per metre of depth]: the water's bulk modulus ρ0 c0²
+    /// in the weakly-compressible model, so that a body presses on the floor no softer than on
+    /// the water.
+    pub stiffness: f64,
+    /// Normal damping per particle [N s/m per metre of depth].
+    pub damping: f64,
+    /// Coulomb's friction coefficient.
+    pub friction: f64,
+    /// [`CONTACT_REACH`] dx.
+    pub reach: f64,
+}
+
+impl Contact {
+    /// The force on a body particle `depth` into a face (≥ 0) with inward normal `n` (pointing
+    /// away from the face, into the water), moving at `v`.
+    pub fn force(&self, depth: f64, n: DVec2, v: DVec2) -> DVec2 {
+        let vn = v.dot(n);
+        let normal = (self.stiffness * depth - self.damping * vn).max(0.0);
+        if normal == 0.0 {
+            return DVec2::ZERO;
+        }
+        let vt = v - vn * n;
+        let slip = vt.length();
+        // Viscous friction up to Coulomb's limit: a body that slides slows, one at rest stays.
+        let friction = if slip > 0.0 {
+            -(self.damping * slip).min(self.friction * normal) * vt / slip
+        } else {
+            DVec2::ZERO
+        };
+        normal * n + friction
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_free_body_falls_as_a_stone_and_turns_as_it_is_pushed() {
+        let mut b = RigidBody::new(2.0, 0.5, DVec2::new(0.0, 1.0), Dofs::ALL, DVec2::ZERO, 0.0);
+        let g = DVec2::new(0.0, -9.81);
+        let dt = 1e-3;
+        for _ in 0..1000 {
+            b.drift(0.5 * dt);
+            b.kick(
+                Loads {
+                    force: b.mass * g,
+                    moment: 0.5,
+                },
+                dt,
+            );
+            b.drift(0.5 * dt);
+        }
+        // The splitting is exact for constant accelerations: y = 1 − g t²/2, θ = (T/I) t²/2.
+        assert!(
+            (b.state.centre.y - (1.0 - 0.5 * 9.81)).abs() < 1e-9,
+            "{b:?}"
+        );
+        assert!((b.state.angle - 0.5).abs() < 1e-9, "{b:?}");
+    }
+
+    #[test]
+    fn held_degrees_of_freedom_do_not_move() {
+        let dofs = Dofs {
+            surge: false,
+            heave: true,
+            roll: false,
+        };
+        let mut b = RigidBody::new(1.0, 1.0, DVec2::ZERO, dofs, DVec2::new(3.0, 1.0), 2.0);
+        b.kick(
+            Loads {
+                force: DVec2::new(5.0, -1.0),
+                moment: 4.0,
+            },
+            0.1,
+        );
+        b.drift(0.05);
+        assert_eq!(b.state.vel.x, 0.0);
+        assert_eq!(b.state.omega, 0.0);
+        assert!((b.state.vel.y - 0.9).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_pendulum_on_its_hinge_keeps_its_length_and_energy() {
+        // A point-like bob 1 m below its hinge, released from 10°: period 2π sqrt(L/g).
+        let mut b = RigidBody::new(
+            1.0,
+            1e-9,
+            DVec2::new(0.0, -1.0),
+            Dofs::ALL,
+            DVec2::ZERO,
+            0.0,
+        );
+        b.hinge = Some(DVec2::ZERO);
+        b.state.angle = 10f64.to_radians();
+        b.drift(0.0);
+        let g = DVec2::new(0.0, -9.81);
+        let e0 = b.energy(g);
+        let dt = 1e-4;
+        let period = 2.0 * std::f64::consts::PI * (1.0 / 9.81f64).sqrt();
+        let mut crossings = Vec::new();
+        let mut t = 0.0;
+        while t < 2.0 * period {
+            let before = b.state.angle;
+            b.drift(0.5 * dt);
+            b.kick(
+                Loads {
+                    force: b.mass * g,
+                    moment: 0.0,
+                },
+                dt,
+            );
+            b.drift(0.5 * dt);
+            t += dt;
+            if before > 0.0 && b.state.angle <= 0.0 {
+                crossings.push(t);
+            }
+            assert!(((b.state.centre).length() - 1.0).abs() < 1e-12);
+        }
+        // Small-angle period within 0.2% (10° lengthens it by 0.19%).
+        let measured = crossings[1] - crossings[0];
+        assert!(
+            (measured / period - 1.0).abs() < 0.003,
+            "{measured} vs {period}"
+        );
+        assert!(
+            (b.energy(g) - e0).abs() < 1e-6 * e0.abs(),
+            "{} vs {e0}",
+            b.energy(g)
+        );
+    }
+
+    #[test]
+    fn a_spring_pulls_back_to_its_rest_length() {
+        let s = Spring {
+            anchor: DVec2::ZERO,
+            attach: DVec2::new(2.0, 0.0),
+            stiffness: 10.0,
+            rest_length: 1.5,
+            damping: 0.0,
+        };
+        let f = s.force(DVec2::new(2.0, 0.0), DVec2::ZERO);
+        assert!((f - DVec2::new(-5.0, 0.0)).length() < 1e-12);
+        assert!((s.energy(DVec2::new(2.0, 0.0)) - 1.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn contact_pushes_out_and_never_pulls() {
+        let c = Contact {
+            stiffness: 1e5,
+            damping: 10.0,
+            friction: 0.5,
+            reach: 0.001,
+        };
+        let n = DVec2::Y;
+        assert!(c.force(1e-4, n, DVec2::ZERO).y > 0.0);
+        // Leaving the face fast: the dashpot would pull, the contact does not.
+        assert_eq!(c.force(1e-6, n, DVec2::new(0.0, 10.0)), DVec2::ZERO);
+        // Friction opposes the slip and stays within μ N.
+        let f = c.force(1e-4, n, DVec2::new(100.0, 0.0));
+        assert!(f.x < 0.0 && f.x.abs() <= 0.5 * f.y + 1e-12, "{f}");
+    }
+}

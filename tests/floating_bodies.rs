@@ -1,0 +1,157 @@
+//! Free rigid bodies moved by the water (issue 36): a box of half the water's density finds the
+//! waterline Archimedes predicts, a heavier one sinks and rests on the floor, water and body
+//! exchange momentum without loss, and a run with a body resumes bit for bit.
+
+mod common;
+
+use sphlab::case::Case;
+use sphlab::run::Session;
+
+/// The shipped floating box with its body's density replaced.
+fn box_of_density(rho: f64) -> Case {
+    common::edited("floating_box", |t| {
+        t.replace("density = 500.0", &format!("density = {rho:.1}"))
+    })
+}
+
+#[test]
+fn a_box_of_half_the_waters_density_floats_with_half_its_height_under_water() {
+    let out = common::run_case(&common::load("floating_box"), 6.0);
+    common::assert_conserved(&out);
+    // The draft: the water's level 5 cm from the left wall less the box's bottom (0.27 m at the
+    // start), over the last 2 s, when the bobbing has died down to the tank's own sloshing.
+    let (level, heave) = (
+        common::after(&out, "level", 4.0),
+        common::after(&out, "heave", 4.0),
+    );
+    let drafts: Vec<f64> = level
+        .iter()
+        .zip(&heave)
+        .map(|(l, h)| l - (0.27 + h))
+        .collect();
+    let draft = common::mean(&drafts);
+    // Archimedes: ρ_b h B g = ρ g d B, so d = h/2 = 0.05 m. 1% (0.5 mm, a tenth of dx) is the
+    // issue's aim; what SPH itself puts between them is smaller: the water under the box is
+    // compressed by p/(ρ0 c0²) ≈ 0.2% and the surface probe finds the level to a fraction of dx.
+    assert!(
+        (draft / 0.05 - 1.0).abs() < 0.01,
+        "draft {draft:.5} m, Archimedes says 0.05 m"
+    );
+    // At rest without drifting: over the last 2 s the box moves less than dx/5 sideways and
+    // its heave keeps within ±1 mm; it stays level within half a degree.
+    let surge = common::after(&out, "surge", 4.0);
+    let roll = common::after(&out, "roll", 4.0);
+    let spread = |v: &[f64]| {
+        v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            - v.iter().copied().fold(f64::INFINITY, f64::min)
+    };
+    assert!(surge.iter().all(|s| s.abs() < 1e-3), "surge {surge:?}");
+    assert!(spread(&heave) < 2e-3, "heave spread {}", spread(&heave));
+    assert!(roll.iter().all(|r| r.abs() < 0.5), "roll {roll:?}");
+    // Its weight is carried by the water: 500 kg/m³ × 0.02 m² × g = 98.1 N/m, within 2% on
+    // average (the load sloshes with the surface).
+    let fy = common::mean(&common::after(&out, "fy", 4.0));
+    assert!((fy / 98.1 - 1.0).abs() < 0.02, "fy {fy} N/m");
+}
+
+#[test]
+fn a_box_heavier_than_water_sinks_and_rests_on_the_floor() {
+    let out = common::run_case(&box_of_density(1200.0), 3.0);
+    // The health check (run_case) holds every particle within dx/2 of the water's space; in the
+    // film under the resting box a few sit closer to a face than that, so particles_outside is
+    // not asked to be zero here. Mass is exact.
+    let s = &out.summary;
+    assert_eq!(s.mass_start, s.mass_end);
+    assert!(
+        s.particles_outside <= 10,
+        "{} particles outside",
+        s.particles_outside
+    );
+    let heave = common::after(&out, "heave", 2.5);
+    // It comes to rest on a film of one particle layer (rigid::CONTACT_REACH): its bottom, 0.27 m
+    // up at the start, within 0.25-1.5 dx of the floor, and still to 0.5 mm over the last 0.5 s.
+    let dx = 0.005;
+    for h in &heave {
+        let bottom = 0.27 + h;
+        assert!(
+            (0.25 * dx..1.5 * dx).contains(&bottom),
+            "bottom at {bottom} m"
+        );
+    }
+    let moved = heave.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        - heave.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(moved < 5e-4, "the box still moves by {moved} m");
+}
+
+/// Two-way coupling conserves momentum: without gravity, a box thrown at 1 m/s into a blob of
+/// water that touches no wall gives its momentum to the water; the sum stays what it was, to
+/// round-off.
+#[test]
+fn water_and_a_body_exchange_momentum_without_loss() {
+    let dir = common::scratch("momentum");
+    let text = common::edited_text("floating_box", |t| {
+        t.replace("[effects.gravity]\ng = 9.81\n", "")
+            .replace(
+                "x = [0.0, 0.6]\ny = [0.0, 0.3]",
+                "x = [0.3, 0.45]\ny = [0.15, 0.3]",
+            )
+            .replace(
+                "x = [0.2, 0.4]\ny = [0.27, 0.37]\ndensity = 500.0",
+                "x = [0.1, 0.2]\ny = [0.2, 0.25]\ndensity = 500.0\nvelocity = [1.0, 0.2]",
+            )
+    });
+    let path = dir.join("throw.toml");
+    std::fs::write(&path, text).unwrap();
+    let mut sim = Case::load(&path).unwrap().build();
+    let p0 = sim.momentum();
+    let scale = 500.0 * 0.1 * 0.05 * 1.0;
+    let box_speed =
+        |sim: &sphlab::sph::Simulation| sim.walls.bodies.free().next().unwrap().state.vel;
+    while sim.t < 0.2 {
+        sim.step();
+        let drift = (sim.momentum() - p0).length() / scale;
+        assert!(
+            drift < 1e-12,
+            "momentum changed by {drift} of the box's at t = {}",
+            sim.t
+        );
+    }
+    // It did hit the water: the box lost a good part of its speed.
+    assert!(box_speed(&sim).x < 0.8, "{}", box_speed(&sim));
+}
+
+#[test]
+fn a_run_with_a_body_resumes_bit_for_bit() {
+    let case = || box_of_density(800.0);
+    let whole = Session::start(case()).run_to_end(0.3, &mut ());
+    let mut first = Session::start(case());
+    first.run_to(0.15, &mut ());
+    let checkpoint = sphlab::checkpoint::Checkpoint::from_bytes(&first.checkpoint().to_bytes())
+        .expect("the checkpoint reads back");
+    let resumed = Session::resume(case(), checkpoint)
+        .unwrap()
+        .run_to_end(0.3, &mut ());
+    let bits = |s: &sphlab::probes::ProbeSeries| -> Vec<u64> {
+        s.values.iter().flatten().map(|v| v.to_bits()).collect()
+    };
+    assert_eq!(resumed.series.times, whole.series.times);
+    assert_eq!(bits(&resumed.series), bits(&whole.series));
+}
+
+#[test]
+fn a_body_case_with_a_bad_field_names_it() {
+    for (edit, field) in [
+        ("density = 500.0", "body[0].density"),
+        ("shape = \"rectangle\"", "body[0]"),
+    ] {
+        let case = common::edited_text("floating_box", |t| match field {
+            "body[0].density" => t.replace(edit, "density = -3.0"),
+            _ => t.replace(edit, "shape = \"circle\""),
+        });
+        let dir = common::scratch("bad_body");
+        let path = dir.join("bad.toml");
+        std::fs::write(&path, case).unwrap();
+        let e = Case::load(&path).unwrap_err().to_string();
+        assert!(e.contains(field), "{e}");
+    }
+}
