@@ -223,7 +223,8 @@ enum Command {
                       entrapped_air=off,on, air=off,on (on adds an effect the case does not \
                       declare, where its parameters all have defaults); air_model=none,\
                       entrapped_air,air runs the three ways to model the air (none, bubbles \
-                      without particles, air particles) for what each buys and costs.\n\n\
+                      without particles, air particles) for what each buys and costs; \
+                      body_density=500,800 sets the density of every [[body]] in kg/m³.\n\n\
                       Examples:\n  sphlab study cases/dam_break.toml\n  \
                       sphlab study dam_break --dx-list 0.0073,0.00365 --until 0.3\n  \
                       sphlab study dam_break --vary kernel=cubic_spline,wendland_c2"

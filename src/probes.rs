@@ -55,8 +55,12 @@ pub enum Probe {
         about: Option<DVec2>,
         component: LoadComponent,
     },
-    /// A component of the `body`-th free body's motion.
-    Motion { body: usize, component: Dof },
+    /// A component of the `body`-th free body's motion, or (`rate`) its rate.
+    Motion {
+        body: usize,
+        component: Dof,
+        rate: bool,
+    },
 }
 
 /// What a force probe reads.
@@ -132,11 +136,14 @@ impl ProbeSet {
                     } else {
                         Probe::Motion {
                             body,
-                            component: match component {
-                                "surge" => Dof::Surge,
-                                "heave" => Dof::Heave,
-                                _ => Dof::Roll,
+                            component: if component.starts_with("surge") {
+                                Dof::Surge
+                            } else if component.starts_with("heave") {
+                                Dof::Heave
+                            } else {
+                                Dof::Roll
                             },
+                            rate: component.ends_with("_velocity") || component == "roll_rate",
                         }
                     }
                 }
@@ -200,13 +207,20 @@ impl ProbeSet {
                     about,
                     component,
                 } => body_load(sim, body, about, component),
-                &Probe::Motion { body, component } => {
+                &Probe::Motion {
+                    body,
+                    component,
+                    rate,
+                } => {
                     let b = sim.walls.bodies.free().nth(body).expect("one per [[body]]");
                     let s = &b.state;
-                    match component {
-                        Dof::Surge => s.centre.x - b.rest_centre.x,
-                        Dof::Heave => s.centre.y - b.rest_centre.y,
-                        Dof::Roll => s.angle.to_degrees(),
+                    match (component, rate) {
+                        (Dof::Surge, false) => s.centre.x - b.rest_centre.x,
+                        (Dof::Heave, false) => s.centre.y - b.rest_centre.y,
+                        (Dof::Roll, false) => s.angle.to_degrees(),
+                        (Dof::Surge, true) => s.vel.x,
+                        (Dof::Heave, true) => s.vel.y,
+                        (Dof::Roll, true) => s.omega.to_degrees(),
                     }
                 }
             })

@@ -155,3 +155,46 @@ fn a_body_case_with_a_bad_field_names_it() {
         assert!(e.contains(field), "{e}");
     }
 }
+
+/// RMS over the dataset's points in [from, to] of the run's probe (interpolated) less the data.
+fn rms_to_data(out: &sphlab::run::RunOutput, case: &Case, probe: &str, from: f64, to: f64) -> f64 {
+    let run = out.series.column(probe).unwrap();
+    let data = case
+        .references
+        .iter()
+        .find(|d| d.probe == probe)
+        .unwrap()
+        .si_points();
+    let d: Vec<f64> = data
+        .iter()
+        .filter(|&&(t, _)| (from..=to).contains(&t))
+        .filter_map(|&(t, v)| sphlab::theory::experiments::interpolate(&run, t).map(|s| s - v))
+        .collect();
+    assert!(
+        d.len() > 20,
+        "{probe}: {} points in [{from}, {to}]",
+        d.len()
+    );
+    (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt()
+}
+
+#[test]
+fn the_sinking_cylinder_follows_moyo_and_greenhow_until_the_surface_closes_over_it() {
+    let case = common::load("sinking_cylinder");
+    let out = common::run_case(&case, 2.0);
+    common::assert_conserved(&out);
+    // Held until t = 1 s, then sinking: 1.2 m down by t = 2 s (their curve: 1.3 m).
+    let heave = out.series.column("heave").unwrap();
+    assert!(heave.iter().all(|&(t, h)| t > 1.0 || h == 0.0));
+    assert!(heave.last().unwrap().1 < -1.0, "{:?}", heave.last());
+    // Measured at R/10 (dx = 0.1 m): heave RMS 0.054 m over t = 1-2 s, velocity RMS 0.08 m/s
+    // over the first 0.3 s. Bounds: the data's own steps (0.034 m between neighbouring points
+    // of the digitised displacement) and twice what is measured, so that a change that makes
+    // the body fall differently fails. Later the run falls behind the curve (its velocity
+    // levels off at 1.67 m/s against their 2.07 m/s), which this test does not hide: it stops
+    // at 2 s, and the closing note of issue 36 reports the whole curve.
+    let h = rms_to_data(&out, &case, "heave", 1.0, 2.0);
+    assert!(h < 0.1, "heave RMS {h} m");
+    let v = rms_to_data(&out, &case, "heave_velocity", 1.0, 1.3);
+    assert!(v < 0.16, "velocity RMS {v} m/s");
+}

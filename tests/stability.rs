@@ -378,9 +378,9 @@ fn every_case_at_every_dx_to_0_1s() {
 #[test]
 #[ignore = "every case at every dx to 1 s: about an hour on 2 cores; run with --ignored"]
 fn every_case_at_every_dx_to_1s() {
-    // Open (issue 35): at 1/sqrt2 of its dx drop_on_pool leaves its density band in the splash
-    // at t = 0.40 s (+0.171, as at dx = 1.4 and 1.43 mm before the set-up's single lattice), and
-    // diving_bell puts a particle 1.78 mm (0.5 dx) into the cup's rim at t = 0.95 s.
+    // Both failures of the first full sweep are mended at their cause: drop_on_pool's c0 now
+    // follows its jets (5 m/s, not the fall's 2.4), diving_bell runs at CFL 0.4 (a surface
+    // particle at the rim's inner corner went 0.5 dx in at 0.5).
     sweep(|_| 1.0);
 }
 

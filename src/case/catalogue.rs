@@ -34,6 +34,10 @@ const BUILT_IN: &[(&str, &str)] = &[
         "floating_box",
         include_str!("../../cases/floating_box.toml"),
     ),
+    (
+        "sinking_cylinder",
+        include_str!("../../cases/sinking_cylinder.toml"),
+    ),
     ("sloshing", include_str!("../../cases/sloshing.toml")),
     ("still_water", include_str!("../../cases/still_water.toml")),
     ("wave_flume", include_str!("../../cases/wave_flume.toml")),
@@ -41,6 +45,14 @@ const BUILT_IN: &[(&str, &str)] = &[
 
 /// The files the shipped cases name, by the name they give them.
 const BUILT_IN_DATA: &[(&str, &str)] = &[
+    (
+        "data/floating/moyo_greenhow_2000_cylinder_displacement.csv",
+        include_str!("../../cases/data/floating/moyo_greenhow_2000_cylinder_displacement.csv"),
+    ),
+    (
+        "data/floating/moyo_greenhow_2000_cylinder_velocity.csv",
+        include_str!("../../cases/data/floating/moyo_greenhow_2000_cylinder_velocity.csv"),
+    ),
     (
         "data/koshizuka_oka_1996_front.csv",
         include_str!("../../cases/data/koshizuka_oka_1996_front.csv"),

@@ -18,7 +18,8 @@ impl Case {
             return None;
         };
         let fills = block.x[0] <= 1e-12 && (block.x[1] - s.tank.width).abs() <= 1e-12;
-        if !fills || block.y[0] > 1e-12 || !s.obstacles.is_empty() || !s.plates.is_empty() {
+        let solids = !s.obstacles.is_empty() || !s.plates.is_empty() || !s.bodies.is_empty();
+        if !fills || block.y[0] > 1e-12 || solids {
             return None;
         }
         let terms = self.tank_motion().map_or_else(Vec::new, |m| {

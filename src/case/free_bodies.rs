@@ -270,6 +270,12 @@ fn free_solid(b: &BodySpec, at: &str, tank: &TankSpec, dx: f64) -> Result<Solid,
         }
         body.friction = f;
     }
+    if let Some(t) = b.release {
+        if !(t.is_finite() && t >= 0.0) {
+            return bad("release", format!("must be a time ≥ 0 s, got {t}"));
+        }
+        body.release = t;
+    }
     for (s, spec) in b.springs.iter().enumerate() {
         let at = |name: &str| format!("{at}.spring[{s}].{name}");
         let anchor = point("spring.anchor", spec.anchor).map_err(|(_, m)| (at("anchor"), m))?;

@@ -9,7 +9,7 @@ pub mod schema;
 pub mod setup;
 
 use crate::sph::effects::{EffectInfo, Invalid, Numerics, positive};
-use crate::theory::experiments::{Dataset, Scaling};
+use crate::theory::experiments::{Dataset, G, Scaling};
 pub use schema::CaseFile;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -137,8 +137,17 @@ impl Case {
                 scaling,
             )
             .map_err(|m| err(&field, m))?;
+            // Data in a form of their own, read back into seconds and SI units.
+            let rate = r.gravity_length.map_or(1.0, |l| (G / l).sqrt());
+            let (scale, offset) = (r.value_scale.unwrap_or(1.0), r.time_offset.unwrap_or(0.0));
+            let points = set
+                .points
+                .iter()
+                .map(|&(t, v)| (t / rate + offset, v * scale))
+                .collect();
             references.push(Dataset {
                 numerical: r.numerical,
+                points,
                 ..set
             });
             if !data.iter().any(|(f, _)| f == &r.file) {
@@ -725,6 +734,30 @@ fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
         }
         if let Some(a) = r.length_scale {
             positive(&format!("reference[{k}].length_scale"), a)?;
+        }
+        let own_form = [
+            ("gravity_length", r.gravity_length),
+            ("value_scale", r.value_scale),
+        ];
+        for (name, v) in own_form {
+            if let Some(v) = v {
+                positive(&format!("reference[{k}].{name}"), v)?;
+                if r.length_scale.is_some() || r.pressure_scale.is_some() {
+                    return Err(invalid(
+                        format!("reference[{k}].{name}"),
+                        "a dataset has one form: a paper's (length_scale, pressure_scale) or its \
+                         own (gravity_length, value_scale), not both",
+                    ));
+                }
+            }
+        }
+        if let Some(t) = r.time_offset
+            && !t.is_finite()
+        {
+            return Err(invalid(
+                format!("reference[{k}].time_offset"),
+                format!("must be a time in seconds, got {t}"),
+            ));
         }
         if let Some(h) = r.pressure_scale {
             positive(&format!("reference[{k}].pressure_scale"), h)?;

@@ -280,6 +280,9 @@ pub struct BodySpec {
     pub angular_velocity: Option<f64>,
     /// Coulomb friction coefficient against walls and other bodies (default 0.3).
     pub friction: Option<f64>,
+    /// Held still until this time [s] (default 0: free from the start), while the water settles
+    /// around it.
+    pub release: Option<f64>,
     /// Linear springs or mooring lines to fixed anchors.
     #[serde(default, rename = "spring")]
     pub springs: Vec<SpringSpec>,
@@ -392,7 +395,8 @@ pub enum ProbeKind {
     /// "_viscous" part ("fx_pressure", ...).
     Force,
     /// A `component` of a `body`'s motion: "surge" or "heave", its centre of mass's
-    /// displacement from where it started [m], or "roll", its angle [°, counter-clockwise].
+    /// displacement from where it started [m], or "roll", its angle [°, counter-clockwise]; or
+    /// their rates, "surge_velocity", "heave_velocity" [m/s] and "roll_rate" [°/s].
     Motion,
 }
 
@@ -410,7 +414,14 @@ pub const FORCE_COMPONENTS: &[&str] = &[
 ];
 
 /// What a motion probe can read.
-pub const MOTION_COMPONENTS: &[&str] = &["surge", "heave", "roll"];
+pub const MOTION_COMPONENTS: &[&str] = &[
+    "surge",
+    "heave",
+    "roll",
+    "surge_velocity",
+    "heave_velocity",
+    "roll_rate",
+];
 
 /// Where a front probe's water comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
@@ -472,6 +483,13 @@ pub struct ReferenceSpec {
     pub pressure_scale: Option<f64>,
     /// The file's column to read, by its header name (default: a file of exactly two columns).
     pub column: Option<String>,
+    /// The data's time is T = t·sqrt(g/L) with this length L [m] (read back into seconds).
+    pub gravity_length: Option<f64>,
+    /// The data's values times this are the probe's SI values (e.g. sqrt(g R) for velocities
+    /// given as v/sqrt(g R)).
+    pub value_scale: Option<f64>,
+    /// The data's time 0 is this run's t [s] (e.g. a body's release).
+    pub time_offset: Option<f64>,
     /// Another code's result rather than a measurement: drawn as a dashed line, and left out of
     /// the study's distance to the experiments.
     #[serde(default)]

@@ -10,8 +10,9 @@
 //! - in a flume with a piston wavemaker ([`Case::piston_waves`]): `waves.png`, the surface
 //!   probes (gauges) as elevations against linear wavemaker theory, with the wave height each
 //!   measured against the theory's and the wavelength from their phases ([`wave_report`]);
-//! - with free bodies: `forces.png` (the force probes), `body_motion.png` (surge and heave) and
-//!   `body_roll.png` (roll), in SI units against t with the datasets the case names;
+//! - with free bodies: `forces.png` (the force probes), `body_motion.png` (surge and heave),
+//!   `body_velocity.png` (their rates) and `body_roll.png` (roll), in SI units against t with
+//!   the datasets the case names;
 //! - `pressures.png`: the pressure probes: in the impact papers' form, p/(ρgH) against
 //!   T = t·sqrt(g/H), where the case's pressure data are; p/(ρgL) against T for a dam break;
 //!   pascals against seconds otherwise. A pressure probe compared with other simulations only
@@ -129,6 +130,7 @@ enum Panel {
     Forces,
     /// Surge and heave of bodies (motion probes), and their roll.
     Displacements,
+    Velocities,
     Roll,
 }
 
@@ -147,8 +149,11 @@ impl Panel {
             ProbeKind::Pressure => Panel::Pressures,
             ProbeKind::Bubble => Panel::Bubbles,
             ProbeKind::Force => Panel::Forces,
-            ProbeKind::Motion if p.component.as_deref() == Some("roll") => Panel::Roll,
-            ProbeKind::Motion => Panel::Displacements,
+            ProbeKind::Motion => match p.component.as_deref() {
+                Some("roll" | "roll_rate") => Panel::Roll,
+                Some(c) if c.ends_with("_velocity") => Panel::Velocities,
+                _ => Panel::Displacements,
+            },
         }
     }
 }
@@ -806,7 +811,18 @@ fn bodies(case: &Case, series: &ProbeSeries) -> Vec<Figure> {
             "Body motion",
             "displacement [m]",
         ),
-        (Panel::Roll, "body_roll.png", "Body roll", "roll [°]"),
+        (
+            Panel::Velocities,
+            "body_velocity.png",
+            "Body velocity",
+            "velocity [m/s]",
+        ),
+        (
+            Panel::Roll,
+            "body_roll.png",
+            "Body roll",
+            "roll [°], roll rate [°/s]",
+        ),
     ];
     charts
         .into_iter()

@@ -480,6 +480,10 @@ impl Simulation {
         for (b, water) in bodies.list.iter_mut().zip(&self.loads) {
             let Some(free) = &mut b.free else { continue };
             let contact = contacts.next().expect("one contact per free body");
+            // Held until its release: the water's load is measured, nothing moves it.
+            if self.t < free.release {
+                continue;
+            }
             let centre = free.state.centre;
             let rest = &bodies.rest[b.range.start - first..b.range.end - first];
             let vel: Vec<DVec2> = rest.iter().map(|&p0| free.point(p0).1).collect();
@@ -722,7 +726,10 @@ impl Simulation {
         if let Some(gas) = &mut self.air_phase {
             gas.drift_half(half);
         }
-        self.walls.bodies.free_mut().for_each(|b| b.drift(half));
+        let t = self.t;
+        for b in self.walls.bodies.free_mut().filter(|b| t >= b.release) {
+            b.drift(half);
+        }
     }
 
     /// Drops the particles that have left the tank over its walls from the solver, counting them

@@ -184,6 +184,8 @@ pub struct RigidBody {
     pub springs: Vec<Spring>,
     /// Coulomb's coefficient against walls and other bodies.
     pub friction: f64,
+    /// Held still until this time [s].
+    pub release: f64,
     pub state: RigidState,
 }
 
@@ -201,6 +203,7 @@ impl RigidBody {
             hinge: None,
             springs: Vec::new(),
             friction: DEFAULT_FRICTION,
+            release: 0.0,
             state: RigidState {
                 centre,
                 ..RigidState::default()

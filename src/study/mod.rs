@@ -47,6 +47,8 @@ pub enum Knob {
     /// How the air is modelled: `none`, `entrapped_air` (bubbles without particles) or `air`
     /// (air particles): the three rungs of what air costs.
     AirModel,
+    /// The density of every free body (`[[body]]`) [kg/m³].
+    BodyDensity,
     Effect(&'static EffectInfo),
 }
 
@@ -63,6 +65,7 @@ impl Knob {
             Knob::SoundSpeed,
             Knob::BodySpeed,
             Knob::AirModel,
+            Knob::BodyDensity,
         ];
         knobs.extend(
             effects::REGISTRY
@@ -81,6 +84,7 @@ impl Knob {
             Knob::SoundSpeed => "sound_speed_factor",
             Knob::BodySpeed => "body_speed",
             Knob::AirModel => "air_model",
+            Knob::BodyDensity => "body_density",
             Knob::Effect(e) => e.name,
         }
     }
@@ -152,6 +156,26 @@ impl Knob {
                 body_speed(case, value).map_err(|e| format!("--vary {name}: {e}"))?
             }
             Knob::AirModel => air_model(case, value).map_err(|e| format!("--vary {name}: {e}"))?,
+            Knob::BodyDensity => {
+                let v = number()?;
+                if spec.bodies.is_empty() {
+                    return Err(format!(
+                        "--vary {name}: {} has no [[body]] to give a density",
+                        case.path.display()
+                    ));
+                }
+                // A body given by its mass gets the density instead (its mass then follows).
+                let varied = case
+                    .with_spec(|s| {
+                        for b in &mut s.bodies {
+                            b.density = Some(v);
+                            b.mass = None;
+                        }
+                    })
+                    .map_err(bad)?;
+                let same = spec.bodies.iter().all(|b| b.density == Some(v));
+                (varied, label, same)
+            }
             Knob::Effect(e) => {
                 let declared = spec.effects.is_declared(e.name);
                 match value {

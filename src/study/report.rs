@@ -209,13 +209,25 @@ pub fn targets(case: &Case, until: f64) -> Vec<Target> {
     if !out.is_empty() {
         return out;
     }
+    // A body's motion is what a study of bodies is about: its probes first, and alone if any.
+    let bodies = s.probes.iter().any(|p| p.kind == ProbeKind::Motion);
     for p in &s.probes {
-        if matches!(p.kind, ProbeKind::Front | ProbeKind::Surface) {
+        let wanted = if bodies {
+            p.kind == ProbeKind::Motion
+        } else {
+            matches!(p.kind, ProbeKind::Front | ProbeKind::Surface)
+        };
+        if wanted {
+            let unit = if p.component.as_deref() == Some("roll") {
+                "°"
+            } else {
+                "m"
+            };
             out.push(Target {
                 probe: p.name.clone(),
                 units: Units::Si,
-                quantity: format!("{} [m]", p.name),
-                unit: "m".into(),
+                quantity: format!("{} [{unit}]", p.name),
+                unit: unit.into(),
                 datasets: Vec::new(),
                 simulations: Vec::new(),
                 theory_x: None,
