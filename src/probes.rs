@@ -3,6 +3,7 @@
 //! so that an isolated droplet (whose fraction peaks well below 0.5) does not move a front.
 
 use crate::case::Case;
+use crate::case::bodies::Shape;
 use crate::case::schema::{Dof, FrontFrom, ProbeKind};
 use crate::sph::Simulation;
 use crate::sph::cavities::{AirMap, Opening, Spread};
@@ -48,10 +49,10 @@ pub enum Probe {
     BackFront { y: f64 },
     /// Area of the air enclosed by water in a region, on a grid of square cells.
     Bubble { region: [f64; 4], cell: f64 },
-    /// A component of the water's load on the `body`-th free body, moments about `about` (None:
-    /// its centre of mass).
+    /// A component of the water's load on `target`, moments about `about` (None: a free body's
+    /// centre of mass, or the centroid of the target's wall particles).
     Force {
-        body: usize,
+        target: LoadTarget,
         about: Option<DVec2>,
         component: LoadComponent,
     },
@@ -61,6 +62,17 @@ pub enum Probe {
         component: Dof,
         rate: bool,
     },
+}
+
+/// What a force probe sums the load over.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LoadTarget {
+    /// The k-th free body (`[[body]]`).
+    Free(usize),
+    /// A body of the solver (a moving obstacle, a plate), by its index in the bodies' list.
+    Body(usize),
+    /// The fixed wall particles (tank walls, obstacles at rest) inside [x0, x1, y0, y1].
+    Region([f64; 4]),
 }
 
 /// What a force probe reads.
@@ -124,16 +136,16 @@ impl ProbeSet {
                         .spec
                         .bodies
                         .iter()
-                        .position(|b| Some(&b.name) == p.body.as_ref())
-                        .expect("a validated probe names a body");
+                        .position(|b| Some(&b.name) == p.body.as_ref());
                     let component = p.component.as_deref().unwrap_or_default();
                     if p.kind == ProbeKind::Force {
                         Probe::Force {
-                            body,
+                            target: load_target(case, p, body),
                             about: p.about.map(DVec2::from),
                             component: LoadComponent::parse(component),
                         }
                     } else {
+                        let body = body.expect("a validated motion probe names a body");
                         Probe::Motion {
                             body,
                             component: if component.starts_with("surge") {
@@ -203,10 +215,10 @@ impl ProbeSet {
                     sum / face.len() as f64
                 }
                 &Probe::Force {
-                    body,
+                    target,
                     about,
                     component,
-                } => body_load(sim, body, about, component),
+                } => load_on(sim, target, about, component),
                 &Probe::Motion {
                     body,
                     component,
@@ -228,30 +240,82 @@ impl ProbeSet {
     }
 }
 
-/// A component of the water's load on the `body`-th free body at the last force evaluation
-/// (the half step of the last step), moments about `about` or the body's centre of mass.
-fn body_load(sim: &Simulation, body: usize, about: Option<DVec2>, c: LoadComponent) -> f64 {
+/// What a validated force probe reads: a free body, a moving obstacle or a plate (bodies of
+/// the solver, numbered as the set-up lists them: the solids that are bodies, in order), or the
+/// fixed walls in a region (an obstacle at rest: its rectangle).
+fn load_target(case: &Case, p: &crate::case::schema::ProbeSpec, body: Option<usize>) -> LoadTarget {
+    if let Some(k) = body {
+        return LoadTarget::Free(k);
+    }
+    if let Some(r) = p.region {
+        return LoadTarget::Region(r);
+    }
+    let s = &case.spec;
+    // Solids are the obstacles, then the plates, then the free bodies.
+    let k = p
+        .obstacle
+        .or(p.plate.map(|k| s.obstacles.len() + k))
+        .expect("a validated force probe names one target");
+    let solids = case.solids();
+    let solid = &solids[k];
+    if solid.is_body() {
+        LoadTarget::Body(solids[..k].iter().filter(|o| o.is_body()).count())
+    } else {
+        let Shape::Rect(r) = solid.shape else {
+            unreachable!("a solid that is not a body is a rectangle")
+        };
+        // The rectangle's own particles stand inside it; those of a wall it touches do not.
+        let e = 1e-9 * (r.x[1] - r.x[0]).max(r.y[1] - r.y[0]);
+        LoadTarget::Region([r.x[0] + e, r.x[1] - e, r.y[0] + e, r.y[1] - e])
+    }
+}
+
+/// A component of the water's load on `target` at the last force evaluation (the half step of
+/// the last step), moments about `about` or the target's own centre (see [`Probe::Force`]).
+fn load_on(sim: &Simulation, target: LoadTarget, about: Option<DVec2>, c: LoadComponent) -> f64 {
     let bodies = &sim.walls.bodies;
-    let Some((k, free)) = bodies
-        .list
-        .iter()
-        .enumerate()
-        .filter_map(|(k, b)| b.free.as_ref().map(|f| (k, f)))
-        .nth(body)
-    else {
-        return f64::NAN;
+    let (pos, per_wall) = (&sim.walls.pos, sim.wall_loads());
+    // (particle indices, the centre a moment is taken about by default)
+    let (walls, centre): (Vec<usize>, Option<DVec2>) = match target {
+        LoadTarget::Free(k) => {
+            let Some((b, free)) = bodies
+                .list
+                .iter()
+                .filter_map(|b| b.free.as_ref().map(|f| (b, f)))
+                .nth(k)
+            else {
+                return f64::NAN;
+            };
+            (b.range.clone().collect(), Some(free.state.centre))
+        }
+        LoadTarget::Body(k) => (bodies.list[k].range.clone().collect(), None),
+        LoadTarget::Region([x0, x1, y0, y1]) => {
+            let inside = |p: DVec2| (x0..=x1).contains(&p.x) && (y0..=y1).contains(&p.y);
+            let fixed = if bodies.is_empty() {
+                pos.len()
+            } else {
+                bodies.first
+            };
+            ((0..fixed).filter(|&w| inside(pos[w])).collect(), None)
+        }
     };
-    let Some(loads) = sim.body_loads().get(k) else {
+    if per_wall.is_empty() || walls.is_empty() {
         return f64::NAN;
-    };
+    }
+    let centre =
+        centre.unwrap_or_else(|| walls.iter().map(|&w| pos[w]).sum::<DVec2>() / walls.len() as f64);
+    let about = about.unwrap_or(centre);
+    // A sequential sum in particle order: the same on any number of threads.
     let mut sum = Loads::default();
-    if c.pressure {
-        sum += loads.pressure;
+    for &w in &walls {
+        let l = per_wall[w];
+        let force = match (c.pressure, c.viscous) {
+            (true, true) => l.pressure + l.viscous,
+            (true, false) => l.pressure,
+            _ => l.viscous,
+        };
+        sum += Loads::at(force, pos[w], about);
     }
-    if c.viscous {
-        sum += loads.viscous;
-    }
-    let sum = sum.moved(DVec2::ZERO, about.unwrap_or(free.state.centre));
     match c.axis {
         0 => sum.force.x,
         1 => sum.force.y,

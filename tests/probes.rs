@@ -72,3 +72,56 @@ fn enclosed_air_and_the_front_from_the_right_wall() {
     );
     assert_eq!(first("back_floor"), 0.0);
 }
+
+/// Force probes on the tank's walls read hydrostatics: on the right wall of still water
+/// ρ g H²/2 = 70.6 N/m outwards with its moment ρ g H³/6 = 2.83 N m/m about the wall's foot, on
+/// the floor the water's weight, ρ g H W = 470.9 N/m.
+#[test]
+fn force_probes_on_the_walls_of_still_water_read_hydrostatics() {
+    let probes = r#"
+[[probe]]
+name = "right_fx"
+kind = "force"
+region = [0.4, 0.5, 0.0, 0.2]
+component = "fx"
+
+[[probe]]
+name = "right_moment"
+kind = "force"
+region = [0.4, 0.5, 0.0, 0.2]
+component = "moment"
+about = [0.4, 0.0]
+
+[[probe]]
+name = "floor_fy"
+kind = "force"
+region = [0.0, 0.4, -0.1, 0.0]
+component = "fy"
+
+[[probe]]
+name = "floor_fx_viscous"
+kind = "force"
+region = [0.0, 0.4, -0.1, 0.0]
+component = "fx_viscous"
+"#;
+    let case = common::edited("still_water", |t| t + probes);
+    let out = common::run_case(&case, 1.0);
+    let mean = |name: &str| common::mean(&common::after(&out, name, 0.5));
+    let (g, h, w) = (9.81, 0.12, 0.4);
+    // Averaged over 0.5 s: the water's acoustic ringing (p_bottom swings by ±4% between
+    // samples) averages out, and what is left is how well the walls' particles integrate the
+    // pressure over their face (measured: -2% on the side wall, -1% on the floor).
+    for (name, expected) in [
+        ("right_fx", 1000.0 * g * h * h / 2.0),
+        ("right_moment", -1000.0 * g * h * h * h / 6.0),
+        ("floor_fy", -1000.0 * g * h * w),
+    ] {
+        let m = mean(name);
+        assert!(
+            (m / expected - 1.0).abs() < 0.03,
+            "{name}: {m} against {expected}"
+        );
+    }
+    // Free-slip walls carry no viscous load.
+    assert_eq!(mean("floor_fx_viscous"), 0.0);
+}

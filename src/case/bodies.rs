@@ -97,6 +97,12 @@ impl Solid {
         self.motion.is_some() || self.free.is_some()
     }
 
+    /// Whether the solver keeps it as a body of its own (it moves, or is not a rectangle), not
+    /// among the tank's fixed walls.
+    pub fn is_body(&self) -> bool {
+        self.moves() || !matches!(self.shape, Shape::Rect(_))
+    }
+
     fn placement(&self, t: f64, free: Option<Placement>) -> Option<Placement> {
         self.motion.as_ref().map(|m| m.at(t)).or(free)
     }

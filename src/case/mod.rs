@@ -554,15 +554,44 @@ fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
             Force | Motion => ("body", p.x.is_none() && p.y.is_none() && p.at.is_none()),
         };
         if matches!(p.kind, Force | Motion) {
-            let Some(name) = &p.body else {
+            let targets = [
+                p.body.is_some(),
+                p.obstacle.is_some(),
+                p.plate.is_some(),
+                p.region.is_some() && p.kind == Force,
+            ];
+            let count = targets.iter().filter(|&&t| t).count();
+            if p.kind == Motion && p.body.is_none() {
                 return Err(invalid(f("body"), "names the [[body]] the probe reads"));
-            };
-            if !s.bodies.iter().any(|b| &b.name == name) {
+            }
+            if count != 1 {
+                return Err(invalid(
+                    f("body"),
+                    "a force probe reads one thing: a body (its name), an obstacle or a plate \
+                     (its index), or the walls in a region [x_min, x_max, y_min, y_max]",
+                ));
+            }
+            if let Some(name) = &p.body
+                && !s.bodies.iter().any(|b| &b.name == name)
+            {
                 let names: Vec<&str> = s.bodies.iter().map(|b| b.name.as_str()).collect();
                 return Err(invalid(
                     f("body"),
                     format!("no [[body]] is called {name:?} (the case has {names:?})"),
                 ));
+            }
+            for (field, index, len) in [
+                ("obstacle", p.obstacle, s.obstacles.len()),
+                ("plate", p.plate, s.plates.len()),
+            ] {
+                if let Some(k) = index
+                    && k >= len
+                {
+                    return Err(invalid(
+                        f(field),
+                        format!("the case has {len} {field}s (numbered from 0), not {field} {k}"),
+                    ));
+                }
             }
             let components: &[&str] = if p.kind == Force {
                 schema::FORCE_COMPONENTS
@@ -584,10 +613,14 @@ fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
                     ));
                 }
             }
-        } else if p.body.is_some() || p.component.is_some() {
+        } else if p.body.is_some()
+            || p.component.is_some()
+            || p.obstacle.is_some()
+            || p.plate.is_some()
+        {
             return Err(invalid(
                 f("body"),
-                "only force and motion probes read a body",
+                "only force and motion probes read a body, an obstacle or a plate",
             ));
         }
         if p.about.is_some() && p.kind != Force {
@@ -614,16 +647,24 @@ fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
         }
         if let Some(r) = p.region {
             let [x0, x1, y0, y1] = r;
-            if p.kind != Bubble {
+            if p.kind != Bubble && p.kind != Force {
                 return Err(invalid(
                     f("region"),
-                    "only a bubble probe searches a region",
+                    "only a bubble probe searches a region (and a force probe sums its walls)",
                 ));
             }
             let inside = |a: f64, b: f64, top: f64| {
                 a.is_finite() && b.is_finite() && 0.0 <= a && a < b && b <= top
             };
-            if !(inside(x0, x1, t.width) && inside(y0, y1, t.height)) {
+            // A force probe's region holds wall particles, which stand outside the tank.
+            let ordered = |a: f64, b: f64| a.is_finite() && b.is_finite() && a < b;
+            if p.kind == Force && !(ordered(x0, x1) && ordered(y0, y1)) {
+                return Err(invalid(
+                    f("region"),
+                    format!("{r:?} is not a rectangle [x_min, x_max, y_min, y_max]"),
+                ));
+            }
+            if p.kind != Force && !(inside(x0, x1, t.width) && inside(y0, y1, t.height)) {
                 return Err(invalid(
                     f("region"),
                     format!(

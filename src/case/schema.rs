@@ -390,9 +390,9 @@ pub enum ProbeKind {
     Pressure,
     /// Area of air enclosed by water (a cavity not connected to the open air) [m²].
     Bubble,
-    /// A `component` of the load the water puts on a `body`: "fx", "fy" [N per metre of
-    /// depth] or "moment" [N m/m] about `about`, each whole or as its "_pressure" or
-    /// "_viscous" part ("fx_pressure", ...).
+    /// A `component` of the load the water puts on a `body`, an `obstacle`, a `plate` or the
+    /// walls in a `region`: "fx", "fy" [N per metre of depth] or "moment" [N m/m] about
+    /// `about`, each whole or as its "_pressure" or "_viscous" part ("fx_pressure", ...).
     Force,
     /// A `component` of a `body`'s motion: "surge" or "heave", its centre of mass's
     /// displacement from where it started [m], or "roll", its angle [°, counter-clockwise]; or
@@ -458,12 +458,30 @@ pub struct ProbeSpec {
     pub diameter: Option<f64>,
     /// Transducer: the face's normal, into the water; found by itself on a tank wall.
     pub normal: Option<[f64; 2]>,
-    /// Force and motion probes: the name of the `[[body]]` they read, and which component.
+    /// Force and motion probes: the name of the `[[body]]` they read, and which component. A
+    /// force probe may read an `obstacle` or a `plate` (by its index in the file, from 0), or
+    /// the tank's walls and fixed obstacles within a `region` instead.
     pub body: Option<String>,
+    pub obstacle: Option<usize>,
+    pub plate: Option<usize>,
     pub component: Option<String>,
     /// Force probe: the point [x, y] the moment is taken about (default: the body's centre of
     /// mass, where it is).
     pub about: Option<[f64; 2]>,
+}
+
+impl ProbeSpec {
+    /// What a force or motion probe reads, in words: its body's name, "obstacle 0", "plate 1"
+    /// or "the walls in [...]".
+    pub fn target_label(&self) -> String {
+        match (&self.body, self.obstacle, self.plate, self.region) {
+            (Some(b), ..) => b.clone(),
+            (_, Some(k), ..) => format!("obstacle {k}"),
+            (_, _, Some(k), _) => format!("plate {k}"),
+            (.., Some(r)) => format!("the walls in {r:?}"),
+            _ => String::new(),
+        }
+    }
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -3,7 +3,7 @@
 use super::Case;
 use super::bodies::{Shape, Solid, solids};
 use super::free_bodies::free_solids;
-use super::schema::{RectSpec, WallCondition};
+use super::schema::{ProbeKind, RectSpec, WallCondition};
 use crate::sph::bodies::{Bodies, Body, Placement};
 use crate::sph::effects::{Tait, TankMotion};
 use crate::sph::{Fluid, Simulation, SolverConfig, Walls};
@@ -176,6 +176,10 @@ impl Case {
             background_pressure: s.effects.air.as_ref().map_or(0.0, |a| {
                 a.background(s.fluid.density * g * self.water_depth())
             }),
+            loads_on_walls: s
+                .probes
+                .iter()
+                .any(|p| p.kind == ProbeKind::Force && p.body.is_none()),
         };
         Simulation::two_phase(fluid, air, walls, config)
     }
@@ -259,7 +263,7 @@ impl Case {
                 });
             }
         }
-        let is_body = |o: &Solid| o.moves() || !matches!(o.shape, Shape::Rect(_));
+        let is_body = Solid::is_body;
         for o in solids.iter().filter(|o| !is_body(o)) {
             if let Shape::Rect(r) = o.shape {
                 fixed.push(r);

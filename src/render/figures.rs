@@ -54,6 +54,14 @@ pub fn figures(case: &Case, series: &ProbeSeries) -> Vec<Figure> {
     }
     out.extend(bubbles(case, series));
     out.extend(pressures(case, series));
+    if case.spec.bodies.is_empty() {
+        // Loads on walls, obstacles and plates; a case with bodies has them among its bodies'.
+        out.extend(
+            bodies(case, series)
+                .into_iter()
+                .filter(|f| f.file == "forces.png"),
+        );
+    }
     out
 }
 
@@ -178,12 +186,10 @@ fn probe_label(p: &ProbeSpec) -> String {
             format!("{}, {} mm transducer at ({x}, {y}) m", p.name, 1000.0 * d)
         }
         (ProbeKind::Pressure, _, Some([x, y])) => format!("{}, ({x}, {y}) m", p.name),
-        (ProbeKind::Force | ProbeKind::Motion, _, _) => format!(
-            "{}: {} of {}",
-            p.name,
-            p.component.as_deref().unwrap_or_default(),
-            p.body.as_deref().unwrap_or_default()
-        ),
+        (ProbeKind::Force | ProbeKind::Motion, _, _) => {
+            let component = p.component.as_deref().unwrap_or_default();
+            format!("{}: {component} of {}", p.name, p.target_label())
+        }
         _ => p.name.clone(),
     }
 }

@@ -29,6 +29,9 @@ pub struct SolverConfig {
     pub dx: f64,
     /// The background pressure both phases add with air particles [Pa]; 0 without.
     pub background_pressure: f64,
+    /// Measure the water's load on every wall particle at every force evaluation (for force
+    /// probes on the tank's walls, obstacles and plates), not only on free bodies.
+    pub loads_on_walls: bool,
 }
 
 impl SolverConfig {

@@ -323,7 +323,7 @@ impl Simulation {
             contacts,
             free_at_build: Vec::new(),
         };
-        if sim.walls.bodies.any_free() {
+        if sim.walls.bodies.any_free() || sim.config.loads_on_walls {
             sim.wall_loads = vec![WallLoad::default(); n_walls];
         }
         sim.rebuild_neighbours();
@@ -436,6 +436,12 @@ impl Simulation {
         &self.loads
     }
 
+    /// The water's load on each wall particle at the last force evaluation (the bodies' always
+    /// with free bodies, every one with `loads_on_walls`; empty otherwise).
+    pub fn wall_loads(&self) -> &[WallLoad] {
+        &self.wall_loads
+    }
+
     /// Where the free bodies are now, in their order.
     pub fn free_placements(&self) -> Vec<Placement> {
         self.walls.bodies.free().map(Placement::of).collect()
@@ -454,7 +460,12 @@ impl Simulation {
         if self.wall_loads.is_empty() {
             return;
         }
-        let first = self.walls.bodies.first;
+        // Every wall particle for force probes on walls, else the bodies' alone.
+        let first = if self.config.loads_on_walls {
+            0
+        } else {
+            self.walls.bodies.first
+        };
         self.scheme.wall_loads(
             &self.nb,
             &self.fluid,

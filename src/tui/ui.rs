@@ -902,11 +902,11 @@ pub fn effect_equation(case: &Case, effect: &EffectInfo) -> [String; 2] {
 }
 
 fn probe_description(p: &crate::case::schema::ProbeSpec, dx: f64) -> String {
-    let body = p.body.as_deref().unwrap_or_default();
+    let body = p.target_label();
     let component = p.component.as_deref().unwrap_or_default();
     match p.kind {
         ProbeKind::Force => format!(
-            "{}: {component} of the water's load on body {body} (pressure and viscous forces on its \
+            "{}: {component} of the water's load on {body} (pressure and viscous forces on its \
              particles) [N/m or N m/m]",
             p.name
         ),
