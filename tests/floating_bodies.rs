@@ -198,3 +198,85 @@ fn the_sinking_cylinder_follows_moyo_and_greenhow_until_the_surface_closes_over_
     let v = rms_to_data(&out, &case, "heave_velocity", 1.0, 1.3);
     assert!(v < 0.16, "velocity RMS {v} m/s");
 }
+
+/// Contact between two bodies: without gravity or water between them, a box thrown at 0.5 m/s
+/// at another one at rest pushes it on. Momentum passes from one to the other, their particles
+/// never come closer than a spacing, and the sum of their momenta stays what it was.
+#[test]
+fn two_bodies_meet_without_passing_through_and_keep_their_momentum() {
+    let dir = common::scratch("two_bodies");
+    let text = common::edited_text("floating_box", |t| {
+        t.replace("[effects.gravity]\ng = 9.81\n", "")
+            .replace(
+                "x = [0.0, 0.6]\ny = [0.0, 0.3]",
+                "x = [0.45, 0.55]\ny = [0.05, 0.15]",
+            )
+            .replace(
+                "x = [0.2, 0.4]\ny = [0.27, 0.37]\ndensity = 500.0",
+                "x = [0.1, 0.2]\ny = [0.3, 0.4]\ndensity = 500.0\nvelocity = [0.5, 0.0]\n\n\
+                 [[body]]\nname = \"target\"\nshape = \"rectangle\"\nx = [0.25, 0.35]\n\
+                 y = [0.3, 0.4]\ndensity = 500.0",
+            )
+    });
+    let path = dir.join("two.toml");
+    std::fs::write(&path, text).unwrap();
+    let mut sim = Case::load(&path).unwrap().build();
+    let momentum = |sim: &sphlab::sph::Simulation| -> glam::DVec2 {
+        sim.walls.bodies.free().map(|b| b.momentum()).sum()
+    };
+    let p0 = momentum(&sim);
+    let ranges: Vec<_> = sim
+        .walls
+        .bodies
+        .list
+        .iter()
+        .map(|b| b.range.clone())
+        .collect();
+    let mut closest = f64::INFINITY;
+    while sim.t < 0.5 {
+        sim.step();
+        let drift = (momentum(&sim) - p0).length() / p0.length();
+        assert!(
+            drift < 1e-12,
+            "momentum changed by {drift} at t = {}",
+            sim.t
+        );
+        let pos = &sim.walls.pos;
+        for a in ranges[0].clone() {
+            for b in ranges[1].clone() {
+                closest = closest.min((pos[a] - pos[b]).length());
+            }
+        }
+    }
+    let v: Vec<glam::DVec2> = sim.walls.bodies.free().map(|b| b.state.vel).collect();
+    // Equal masses: the thrower slows, the target takes up the motion.
+    assert!(v[0].x < 0.25 && v[1].x > 0.25, "{v:?}");
+    assert!(closest >= 0.005, "particles came {closest} m close");
+}
+
+#[test]
+fn a_heavy_box_comes_to_rest_on_an_obstacle() {
+    let case = common::edited("floating_box", |t| {
+        t.replace("density = 500.0", "density = 1200.0")
+            .replace(
+                "x = [0.0, 0.6]\ny = [0.0, 0.3]",
+                "x = [0.0, 0.25]\ny = [0.0, 0.3]\n\n[[fluid_block]]\nx = [0.35, 0.6]\n\
+                 y = [0.0, 0.3]\n\n[[fluid_block]]\nx = [0.25, 0.35]\ny = [0.1, 0.3]",
+            )
+            .replace(
+                "[[body]]",
+                "[[obstacle]]\nx = [0.25, 0.35]\ny = [0.0, 0.1]\n\n[[body]]",
+            )
+    });
+    let out = common::run_case(&case, 3.0);
+    let heave = common::after(&out, "heave", 2.5);
+    // On the obstacle's top (0.1 m) with one layer of water under it, as on the floor.
+    let dx = 0.005;
+    for h in &heave {
+        let bottom = 0.27 + h;
+        assert!(
+            (0.1 + 0.25 * dx..0.1 + 1.5 * dx).contains(&bottom),
+            "bottom at {bottom} m"
+        );
+    }
+}

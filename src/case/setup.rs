@@ -180,6 +180,14 @@ impl Case {
                 .probes
                 .iter()
                 .any(|p| p.kind == ProbeKind::Force && p.body.is_none()),
+            obstacles: solids
+                .iter()
+                .filter(|o| !o.is_body())
+                .filter_map(|o| match o.shape {
+                    Shape::Rect(r) => Some([r.x[0], r.x[1], r.y[0], r.y[1]]),
+                    _ => None,
+                })
+                .collect(),
         };
         Simulation::two_phase(fluid, air, walls, config)
     }

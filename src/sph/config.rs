@@ -32,6 +32,9 @@ pub struct SolverConfig {
     /// Measure the water's load on every wall particle at every force evaluation (for force
     /// probes on the tank's walls, obstacles and plates), not only on free bodies.
     pub loads_on_walls: bool,
+    /// The fixed rectangular obstacles, [x0, x1, y0, y1] each, which free bodies meet by
+    /// contact.
+    pub obstacles: Vec<[f64; 4]>,
 }
 
 impl SolverConfig {

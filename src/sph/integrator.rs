@@ -484,27 +484,56 @@ impl Simulation {
         }
         self.measure_loads();
         let body_force = self.body.at(self.t);
-        let (tank, roof) = (self.config.tank, self.config.roof);
+        let c = &self.config;
+        let (tank, obstacles) = ((c.tank, c.roof), &c.obstacles);
         let Walls { pos, bodies, .. } = &mut self.walls;
         let first = bodies.first;
-        let mut contacts = self.contacts.iter();
-        for (b, water) in bodies.list.iter_mut().zip(&self.loads) {
-            let Some(free) = &mut b.free else { continue };
-            let contact = contacts.next().expect("one contact per free body");
+        // Each free body's list index and its particles' velocities now.
+        let free: Vec<(usize, Vec<DVec2>)> = bodies
+            .list
+            .iter()
+            .enumerate()
+            .filter_map(|(k, b)| {
+                let f = b.free.as_ref()?;
+                let rest = &bodies.rest[b.range.start - first..b.range.end - first];
+                Some((k, rest.iter().map(|&p0| f.point(p0).1).collect()))
+            })
+            .collect();
+        let side = |i: usize| {
+            let (k, vel) = &free[i];
+            let b = &bodies.list[*k];
+            rigid::ContactSide {
+                contact: &self.contacts[i],
+                centre: b.free.as_ref().expect("free").state.centre,
+                pos: &pos[b.range.clone()],
+                vel,
+            }
+        };
+        let mut loads: Vec<Loads> = (0..free.len())
+            .map(|i| {
+                let s = side(i);
+                let body = bodies.list[free[i].0].free.as_ref().expect("free");
+                self.loads[free[i].0].total().moved(DVec2::ZERO, s.centre)
+                    + Loads::at(body.mass * body_force, s.centre, s.centre)
+                    + body.spring_loads()
+                    + rigid::tank_contact(s.contact, s.centre, s.pos, s.vel, tank, obstacles)
+            })
+            .collect();
+        for i in 0..free.len() {
+            for j in i + 1..free.len() {
+                let (a, b) = rigid::pair_contact(&side(i), &side(j));
+                loads[i] += a;
+                loads[j] += b;
+            }
+        }
+        for ((k, _), loads) in free.iter().zip(loads) {
+            let body = bodies.list[*k].free.as_mut().expect("free");
             // Held until its release: the water's load is measured, nothing moves it.
-            if self.t < free.release {
+            if self.t < body.release {
                 continue;
             }
-            let centre = free.state.centre;
-            let rest = &bodies.rest[b.range.start - first..b.range.end - first];
-            let vel: Vec<DVec2> = rest.iter().map(|&p0| free.point(p0).1).collect();
-            let vel = vel.into_iter();
-            let loads = water.total().moved(DVec2::ZERO, centre)
-                + Loads::at(free.mass * body_force, centre, centre)
-                + free.spring_loads()
-                + rigid::tank_contact(contact, centre, &pos[b.range.clone()], vel, tank, roof);
-            free.kick(loads, dt);
-            free.drift(0.5 * dt);
+            body.kick(loads, dt);
+            body.drift(0.5 * dt);
         }
     }
 
@@ -947,6 +976,7 @@ fn contacts(walls: &Walls, config: &SolverConfig) -> Vec<Contact> {
                 damping: 2.0 * (k * f.mass / b.range.len() as f64).sqrt(),
                 friction: f.friction,
                 reach: rigid::CONTACT_REACH * config.dx,
+                pair_reach: (rigid::CONTACT_REACH + 0.5) * config.dx,
             })
         })
         .collect()

@@ -123,19 +123,29 @@ impl FluidLoads {
 }
 
 /// The contact load on a free body (moment about its centre of mass) from the tank's floor,
-/// side walls and roof (if `roof`), [x0, x1, y0, y1] = `tank`, on its particles at `pos`
-/// moving at `vel`.
+/// side walls and roof (if `roof`), [x0, x1, y0, y1] = `tank`, and from the fixed rectangles
+/// `obstacles` ([x0, x1, y0, y1] each), on its particles at `pos` moving at `vel`.
 pub fn tank_contact(
     contact: &Contact,
     centre: DVec2,
     pos: &[DVec2],
-    vel: impl Iterator<Item = DVec2>,
-    tank: [f64; 4],
-    roof: bool,
+    vel: &[DVec2],
+    (tank, roof): ([f64; 4], bool),
+    obstacles: &[[f64; 4]],
 ) -> Loads {
     let [x0, x1, y0, y1] = tank;
     let mut loads = Loads::default();
-    for (&p, v) in pos.iter().zip(vel) {
+    for (&p, &v) in pos.iter().zip(vel) {
+        // From the nearest point of each obstacle; a particle inside one (never, while contact
+        // holds) gets nothing rather than a push in an arbitrary direction.
+        for &[a0, a1, b0, b1] in obstacles {
+            let q = DVec2::new(p.x.clamp(a0, a1), p.y.clamp(b0, b1));
+            let distance = (p - q).length();
+            if distance > 0.0 && distance < contact.reach {
+                let n = (p - q) / distance;
+                loads += Loads::at(contact.force(contact.reach - distance, n, v), p, centre);
+            }
+        }
         // Distance to each face and the face's normal into the tank.
         let faces = [
             (p.y - y0, DVec2::Y),
@@ -151,6 +161,49 @@ pub fn tank_contact(
         }
     }
     loads
+}
+
+/// One free body's particles now, for contact between bodies.
+pub struct ContactSide<'a> {
+    pub contact: &'a Contact,
+    pub centre: DVec2,
+    pub pos: &'a [DVec2],
+    pub vel: &'a [DVec2],
+}
+
+/// The contact loads between two free bodies (each about its own centre of mass), equal and
+/// opposite particle pair by particle pair, so that contact conserves momentum as the water
+/// does. Two bodies whose particles cannot come within reach are skipped at once.
+pub fn pair_contact(a: &ContactSide, b: &ContactSide) -> (Loads, Loads) {
+    let radius = |s: &ContactSide| {
+        s.pos
+            .iter()
+            .map(|p| (*p - s.centre).length())
+            .fold(0.0, f64::max)
+    };
+    let reach = a.contact.pair_reach.max(b.contact.pair_reach);
+    let (mut la, mut lb) = (Loads::default(), Loads::default());
+    if (a.centre - b.centre).length() > radius(a) + radius(b) + reach {
+        return (la, lb);
+    }
+    // The softer damping and the smaller friction of the two.
+    let c = Contact {
+        damping: a.contact.damping.min(b.contact.damping),
+        friction: a.contact.friction.min(b.contact.friction),
+        ..*a.contact
+    };
+    for (&p, &vp) in a.pos.iter().zip(a.vel) {
+        for (&q, &vq) in b.pos.iter().zip(b.vel) {
+            let d = p - q;
+            let distance = d.length();
+            if distance > 0.0 && distance < reach {
+                let f = c.force(reach - distance, d / distance, vp - vq);
+                la += Loads::at(f, p, a.centre);
+                lb += Loads::at(-f, q, b.centre);
+            }
+        }
+    }
+    (la, lb)
 }
 
 impl std::ops::Add for Loads {
@@ -326,6 +379,9 @@ pub struct Contact {
     pub friction: f64,
     /// [`CONTACT_REACH`] dx.
     pub reach: f64,
+    /// How close the particles of two bodies come before contact pushes them apart:
+    /// ([`CONTACT_REACH`] + 1/2) dx, one layer of water between their surfaces as at a face.
+    pub pair_reach: f64,
 }
 
 impl Contact {
@@ -469,6 +525,7 @@ mod tests {
             damping: 10.0,
             friction: 0.5,
             reach: 0.001,
+            pair_reach: 0.0013,
         };
         let n = DVec2::Y;
         assert!(c.force(1e-4, n, DVec2::ZERO).y > 0.0);
