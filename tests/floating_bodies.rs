@@ -83,26 +83,26 @@ fn a_box_heavier_than_water_sinks_and_rests_on_the_floor() {
     assert!(moved < 5e-4, "the box still moves by {moved} m");
 }
 
+/// The floating box's tank without gravity: its water only the blob `blob` ("x = [..]\ny =
+/// [..]"), and `bodies` (the box's fields, then further bodies) in place of its box.
+fn weightless(blob: &str, bodies: &str) -> Case {
+    common::edited("floating_box", |t| {
+        t.replace("[effects.gravity]\ng = 9.81\n", "")
+            .replace("x = [0.0, 0.6]\ny = [0.0, 0.3]", blob)
+            .replace("x = [0.2, 0.4]\ny = [0.27, 0.37]\ndensity = 500.0", bodies)
+    })
+}
+
 /// Two-way coupling conserves momentum: without gravity, a box thrown at 1 m/s into a blob of
 /// water that touches no wall gives its momentum to the water; the sum stays what it was, to
 /// round-off.
 #[test]
 fn water_and_a_body_exchange_momentum_without_loss() {
-    let dir = common::scratch("momentum");
-    let text = common::edited_text("floating_box", |t| {
-        t.replace("[effects.gravity]\ng = 9.81\n", "")
-            .replace(
-                "x = [0.0, 0.6]\ny = [0.0, 0.3]",
-                "x = [0.3, 0.45]\ny = [0.15, 0.3]",
-            )
-            .replace(
-                "x = [0.2, 0.4]\ny = [0.27, 0.37]\ndensity = 500.0",
-                "x = [0.1, 0.2]\ny = [0.2, 0.25]\ndensity = 500.0\nvelocity = [1.0, 0.2]",
-            )
-    });
-    let path = dir.join("throw.toml");
-    std::fs::write(&path, text).unwrap();
-    let mut sim = Case::load(&path).unwrap().build();
+    let mut sim = weightless(
+        "x = [0.3, 0.45]\ny = [0.15, 0.3]",
+        "x = [0.1, 0.2]\ny = [0.2, 0.25]\ndensity = 500.0\nvelocity = [1.0, 0.2]",
+    )
+    .build();
     let p0 = sim.momentum();
     let scale = 500.0 * 0.1 * 0.05 * 1.0;
     let box_speed =
@@ -131,11 +131,8 @@ fn a_run_with_a_body_resumes_bit_for_bit() {
     let resumed = Session::resume(case(), checkpoint)
         .unwrap()
         .run_to_end(0.3, &mut ());
-    let bits = |s: &sphlab::probes::ProbeSeries| -> Vec<u64> {
-        s.values.iter().flatten().map(|v| v.to_bits()).collect()
-    };
     assert_eq!(resumed.series.times, whole.series.times);
-    assert_eq!(bits(&resumed.series), bits(&whole.series));
+    assert_eq!(common::bits(&resumed.series), common::bits(&whole.series));
 }
 
 #[test]
@@ -204,23 +201,13 @@ fn the_sinking_cylinder_follows_moyo_and_greenhow_until_the_surface_closes_over_
 /// never come closer than a spacing, and the sum of their momenta stays what it was.
 #[test]
 fn two_bodies_meet_without_passing_through_and_keep_their_momentum() {
-    let dir = common::scratch("two_bodies");
-    let text = common::edited_text("floating_box", |t| {
-        t.replace("[effects.gravity]\ng = 9.81\n", "")
-            .replace(
-                "x = [0.0, 0.6]\ny = [0.0, 0.3]",
-                "x = [0.45, 0.55]\ny = [0.05, 0.15]",
-            )
-            .replace(
-                "x = [0.2, 0.4]\ny = [0.27, 0.37]\ndensity = 500.0",
-                "x = [0.1, 0.2]\ny = [0.3, 0.4]\ndensity = 500.0\nvelocity = [0.5, 0.0]\n\n\
-                 [[body]]\nname = \"target\"\nshape = \"rectangle\"\nx = [0.25, 0.35]\n\
-                 y = [0.3, 0.4]\ndensity = 500.0",
-            )
-    });
-    let path = dir.join("two.toml");
-    std::fs::write(&path, text).unwrap();
-    let mut sim = Case::load(&path).unwrap().build();
+    let mut sim = weightless(
+        "x = [0.45, 0.55]\ny = [0.05, 0.15]",
+        "x = [0.1, 0.2]\ny = [0.3, 0.4]\ndensity = 500.0\nvelocity = [0.5, 0.0]\n\n\
+         [[body]]\nname = \"target\"\nshape = \"rectangle\"\nx = [0.25, 0.35]\n\
+         y = [0.3, 0.4]\ndensity = 500.0",
+    )
+    .build();
     let momentum = |sim: &sphlab::sph::Simulation| -> glam::DVec2 {
         sim.walls.bodies.free().map(|b| b.momentum()).sum()
     };

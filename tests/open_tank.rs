@@ -58,10 +58,7 @@ fn a_run_resumed_after_water_left_continues_bit_for_bit() {
     let resumed = Session::resume(low_walls(), checkpoint)
         .unwrap()
         .run_to_end(0.7, &mut ());
-    let bits = |s: &sphlab::probes::ProbeSeries| -> Vec<u64> {
-        s.values.iter().flatten().map(|v| v.to_bits()).collect()
-    };
     assert_eq!(resumed.series.times, whole.series.times);
-    assert_eq!(bits(&resumed.series), bits(&whole.series));
+    assert_eq!(common::bits(&resumed.series), common::bits(&whole.series));
     assert_eq!(resumed.summary.left_tank, whole.summary.left_tank);
 }

@@ -12,7 +12,7 @@
 //! density and velocity stable; updating both from one stale evaluation would amount to forward
 //! Euler for sound waves and grow without bound.
 
-use super::bodies::{Bodies, Placement};
+use super::bodies::Placement;
 use super::cavities::{Opening, Spread};
 use super::config::SolverConfig;
 use super::effects::BodyForce;
@@ -27,7 +27,7 @@ use super::neighbours::{
 use super::particles::{
     Departures, Exit, Fluid, ParticleArrays, ParticleArraysView, Rates, WallState, Walls,
 };
-use super::rigid::{self, Contact, FluidLoads, Loads, RigidState, WallLoad};
+use super::rigid::{self, Contact, Loads, RigidState, WallLoad};
 use super::scheme::{self, DensitySums, Isa, Scheme};
 use super::timing::{Phase, PhaseTimes, StepClock};
 use glam::DVec2;
@@ -200,10 +200,9 @@ pub struct Simulation {
     /// Where water leaves the tank (nowhere for a closed one), and what has.
     exit: Exit,
     left: Departures,
-    /// With free bodies: the water's load on every body of the last force evaluation, the
-    /// per-particle loads it was summed from, each free body's contact with the tank, and the
-    /// free bodies' states when the lists were last built.
-    loads: Vec<FluidLoads>,
+    /// With free bodies (or force probes on walls): the water's load on each wall particle at
+    /// the last force evaluation; each free body's contact; and the free bodies' states when
+    /// the lists were last built.
     wall_loads: Vec<WallLoad>,
     contacts: Vec<Contact>,
     free_at_build: Vec<RigidState>,
@@ -318,7 +317,6 @@ impl Simulation {
             air_phase,
             exit,
             left: Departures::default(),
-            loads: Vec::new(),
             wall_loads: Vec::new(),
             contacts,
             free_at_build: Vec::new(),
@@ -430,12 +428,6 @@ impl Simulation {
         }
     }
 
-    /// The water's load on each body (in the order of `walls.bodies.list`) at the last force
-    /// evaluation, the half step of the last step; empty unless some body is free.
-    pub fn body_loads(&self) -> &[FluidLoads] {
-        &self.loads
-    }
-
     /// The water's load on each wall particle at the last force evaluation (the bodies' always
     /// with free bodies, every one with `loads_on_walls`; empty otherwise).
     pub fn wall_loads(&self) -> &[WallLoad] {
@@ -455,7 +447,9 @@ impl Simulation {
         self.fluid.mass * water + bodies
     }
 
-    /// The water's load on every body from the force pass just made (with free bodies only).
+    /// The water's load on the bodies' wall particles (on every wall particle with
+    /// `loads_on_walls`) from the force pass just made; nothing without free bodies or force
+    /// probes on walls.
     fn measure_loads(&mut self) {
         if self.wall_loads.is_empty() {
             return;
@@ -473,7 +467,6 @@ impl Simulation {
             first,
             &mut self.wall_loads,
         );
-        self.loads = body_loads(&self.walls.bodies, &self.walls.pos, &self.wall_loads);
     }
 
     /// The free bodies' kick with the loads of the half step (the water's, gravity with the
@@ -487,33 +480,26 @@ impl Simulation {
         let c = &self.config;
         let (tank, obstacles) = ((c.tank, c.roof), &c.obstacles);
         let Walls { pos, bodies, .. } = &mut self.walls;
-        let first = bodies.first;
-        // Each free body's list index and its particles' velocities now.
-        let free: Vec<(usize, Vec<DVec2>)> = bodies
-            .list
-            .iter()
-            .enumerate()
-            .filter_map(|(k, b)| {
-                let f = b.free.as_ref()?;
-                let rest = &bodies.rest[b.range.start - first..b.range.end - first];
-                Some((k, rest.iter().map(|&p0| f.point(p0).1).collect()))
-            })
+        // The free bodies' indices in the list. Their particles' velocities are those the
+        // bodies were placed with for this half step (Bodies::place).
+        let free: Vec<usize> = (0..bodies.list.len())
+            .filter(|&k| bodies.list[k].free.is_some())
             .collect();
         let side = |i: usize| {
-            let (k, vel) = &free[i];
-            let b = &bodies.list[*k];
+            let b = &bodies.list[free[i]];
             rigid::ContactSide {
                 contact: &self.contacts[i],
                 centre: b.free.as_ref().expect("free").state.centre,
                 pos: &pos[b.range.clone()],
-                vel,
+                vel: &bodies.vel[b.range.clone()],
             }
         };
         let mut loads: Vec<Loads> = (0..free.len())
             .map(|i| {
                 let s = side(i);
-                let body = bodies.list[free[i].0].free.as_ref().expect("free");
-                self.loads[free[i].0].total().moved(DVec2::ZERO, s.centre)
+                let b = &bodies.list[free[i]];
+                let body = b.free.as_ref().expect("free");
+                water_load(b.range.clone(), pos, &self.wall_loads, s.centre)
                     + Loads::at(body.mass * body_force, s.centre, s.centre)
                     + body.spring_loads()
                     + rigid::tank_contact(s.contact, s.centre, s.pos, s.vel, tank, obstacles)
@@ -526,8 +512,8 @@ impl Simulation {
                 loads[j] += b;
             }
         }
-        for ((k, _), loads) in free.iter().zip(loads) {
-            let body = bodies.list[*k].free.as_mut().expect("free");
+        for (&k, loads) in free.iter().zip(loads) {
+            let body = bodies.list[k].free.as_mut().expect("free");
             // Held until its release: the water's load is measured, nothing moves it.
             if self.t < body.release {
                 continue;
@@ -643,15 +629,6 @@ impl Simulation {
         self.config.eos.pressure(self.fluid.rho[i])
     }
 
-    /// The force the fluid exerts by pressure on each wall particle [N per metre of depth], from
-    /// the last force evaluation's pressures.
-    pub fn wall_forces(&self) -> Vec<DVec2> {
-        let mut out = vec![DVec2::ZERO; self.walls.len()];
-        self.scheme
-            .wall_forces(&self.nb, &self.fluid, &self.walls, &mut out);
-        out
-    }
-
     /// The power the moving walls deliver to the fluid through pressure [W per metre of depth]:
     /// −Σ_w F_w·v_w over the wall particles (0 if nothing moves).
     pub fn moving_wall_power(&self) -> f64 {
@@ -660,14 +637,17 @@ impl Simulation {
             return 0.0;
         }
         // Free bodies exchange energy with the water, counted in theirs: only the prescribed
-        // ones work on the system. A sequential sum: the same answer on any number of threads.
-        let forces = self.wall_forces();
+        // ones work on the system, through pressure (the last force evaluation's, at the
+        // particles' positions now). A sequential sum: the same answer on any number of threads.
+        let mut loads = vec![WallLoad::default(); self.walls.len()];
+        self.scheme
+            .wall_loads(&self.nb, &self.fluid, &self.walls, bodies.first, &mut loads);
         -bodies
             .list
             .iter()
             .filter(|b| b.motion.is_some())
             .flat_map(|b| b.range.clone())
-            .map(|w| forces[w].dot(bodies.vel[w]))
+            .map(|w| loads[w].pressure.dot(bodies.vel[w]))
             .sum::<f64>()
     }
 
@@ -945,21 +925,21 @@ impl Simulation {
     }
 }
 
-/// Each body's water load from the loads on its particles (at `pos`), summed in particle order:
-/// the same answer on any number of threads.
-fn body_loads(bodies: &Bodies, pos: &[DVec2], per_wall: &[WallLoad]) -> Vec<FluidLoads> {
-    bodies
-        .list
-        .iter()
-        .map(|b| {
-            let mut sum = FluidLoads::default();
-            for w in b.range.clone() {
-                sum.pressure += Loads::at(per_wall[w].pressure, pos[w], DVec2::ZERO);
-                sum.viscous += Loads::at(per_wall[w].viscous, pos[w], DVec2::ZERO);
-            }
-            sum
-        })
-        .collect()
+/// The water's load on the wall particles `range` (at `pos`), its moment about `centre`: the
+/// pressure and viscous parts each summed in particle order about the origin (the same answer
+/// on any number of threads), then added and moved.
+fn water_load(
+    range: std::ops::Range<usize>,
+    pos: &[DVec2],
+    per_wall: &[WallLoad],
+    centre: DVec2,
+) -> Loads {
+    let (mut pressure, mut viscous) = (Loads::default(), Loads::default());
+    for w in range {
+        pressure += Loads::at(per_wall[w].pressure, pos[w], DVec2::ZERO);
+        viscous += Loads::at(per_wall[w].viscous, pos[w], DVec2::ZERO);
+    }
+    (pressure + viscous).moved(DVec2::ZERO, centre)
 }
 
 /// Each free body's contact with the tank: as stiff as the water (ρ0 c0², see [`Contact`]), and

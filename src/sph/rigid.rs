@@ -109,19 +109,6 @@ pub struct WallLoad {
     pub viscous: DVec2,
 }
 
-/// The water's load on one body, in its pressure and viscous parts, moments about the origin.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct FluidLoads {
-    pub pressure: Loads,
-    pub viscous: Loads,
-}
-
-impl FluidLoads {
-    pub fn total(&self) -> Loads {
-        self.pressure + self.viscous
-    }
-}
-
 /// The contact load on a free body (moment about its centre of mass) from the tank's floor,
 /// side walls and roof (if `roof`), [x0, x1, y0, y1] = `tank`, and from the fixed rectangles
 /// `obstacles` ([x0, x1, y0, y1] each), on its particles at `pos` moving at `vel`.
@@ -409,21 +396,24 @@ impl Contact {
 mod tests {
     use super::*;
 
+    /// One step of the water's splitting with constant loads.
+    fn step(b: &mut RigidBody, loads: Loads, dt: f64) {
+        b.drift(0.5 * dt);
+        b.kick(loads, dt);
+        b.drift(0.5 * dt);
+    }
+
     #[test]
     fn a_free_body_falls_as_a_stone_and_turns_as_it_is_pushed() {
         let mut b = RigidBody::new(2.0, 0.5, DVec2::new(0.0, 1.0), Dofs::ALL, DVec2::ZERO, 0.0);
         let g = DVec2::new(0.0, -9.81);
         let dt = 1e-3;
         for _ in 0..1000 {
-            b.drift(0.5 * dt);
-            b.kick(
-                Loads {
-                    force: b.mass * g,
-                    moment: 0.5,
-                },
-                dt,
-            );
-            b.drift(0.5 * dt);
+            let loads = Loads {
+                force: b.mass * g,
+                moment: 0.5,
+            };
+            step(&mut b, loads, dt);
         }
         // The splitting is exact for constant accelerations: y = 1 − g t²/2, θ = (T/I) t²/2.
         assert!(
@@ -476,15 +466,11 @@ mod tests {
         let mut t = 0.0;
         while t < 2.0 * period {
             let before = b.state.angle;
-            b.drift(0.5 * dt);
-            b.kick(
-                Loads {
-                    force: b.mass * g,
-                    moment: 0.0,
-                },
-                dt,
-            );
-            b.drift(0.5 * dt);
+            let loads = Loads {
+                force: b.mass * g,
+                moment: 0.0,
+            };
+            step(&mut b, loads, dt);
             t += dt;
             if before > 0.0 && b.state.angle <= 0.0 {
                 crossings.push(t);

@@ -51,13 +51,10 @@ pub trait Scheme: Send + Sync {
         work: &mut [DensitySums],
         drho: &mut [f64],
     );
-    /// The force the fluid exerts by pressure on each wall particle: the reaction to the wall
-    /// terms of the momentum equation, for the loads on bodies and the work moving walls do.
-    fn wall_forces(&self, nb: &Neighbourhood, fluid: &Fluid, walls: &Walls, out: &mut [DVec2]);
     /// The force the fluid exerts on each wall particle from `from` on, in its pressure and
     /// viscous parts (zero before `from`): the exact reaction to the wall terms of
     /// [`Scheme::accelerations`] with the same state, so that bodies and water exchange momentum
-    /// without loss.
+    /// without loss; also the work moving walls do.
     fn wall_loads(
         &self,
         nb: &Neighbourhood,
@@ -284,26 +281,6 @@ where
         drho.par_iter_mut()
             .zip(work.par_iter())
             .for_each(|(d, s)| *d = s.rate());
-    }
-
-    fn wall_forces(&self, nb: &Neighbourhood, fluid: &Fluid, walls: &Walls, out: &mut [DVec2]) {
-        let m = fluid.mass;
-        nb.wall_lists.par_map(out, |w, near_fluid, _| {
-            let xw = walls.pos[w];
-            let (p_term_w, rho_w) = (walls.state[w].p_term, walls.state[w].rho);
-            let mut force = DVec2::ZERO;
-            near_fluid.for_each(|f| {
-                let r = fluid.pos[f] - xw;
-                let r2 = r.length_squared();
-                if r2 < self.support2 {
-                    let grad = r * self.kernel.wall_grad_factor(r2.sqrt());
-                    let p_term_f = wall_side_p_term(fluid.p_term[f]);
-                    let rho_f = fluid.rho[f];
-                    force += m * F::pair(walls.mass[w], p_term_f, p_term_w, rho_f, rho_w, grad);
-                }
-            });
-            force
-        });
     }
 
     fn wall_loads(

@@ -157,6 +157,16 @@ pub fn after(out: &RunOutput, name: &str, from: f64) -> Vec<f64> {
         .collect()
 }
 
+/// Every probe value of a series as its bits, for comparisons bit for bit.
+pub fn bits(series: &sphlab::probes::ProbeSeries) -> Vec<u64> {
+    series
+        .values
+        .iter()
+        .flatten()
+        .map(|v| v.to_bits())
+        .collect()
+}
+
 /// The mean of `v`.
 pub fn mean(v: &[f64]) -> f64 {
     v.iter().sum::<f64>() / v.len() as f64
