@@ -189,7 +189,7 @@ impl ProbeSet {
             }
         }
         let c = sim.config();
-        c.kernel.with(c.h, Sample(self, sim))
+        c.kernel.with(c.h, 2, Sample(self, sim))
     }
 
     fn sample_with<K: Kernel>(&self, sim: &Simulation, kernel: K) -> Vec<f64> {
@@ -336,7 +336,7 @@ pub fn fraction_grid(sim: &Simulation, area: [f64; 4], spacing: f64) -> ScalarGr
         }
     }
     let c = sim.config();
-    c.kernel.with(c.h, Sample(sim, area, spacing))
+    c.kernel.with(c.h, 2, Sample(sim, area, spacing))
 }
 
 /// Points spread evenly over a transducer's face (a segment of length `diameter` across the

@@ -8,6 +8,7 @@
 
 use super::memory::vec_bytes;
 use super::rigid::RigidBody;
+use super::space::Vector;
 use glam::DVec2;
 use std::f64::consts::PI;
 use std::ops::Range;
@@ -150,61 +151,61 @@ impl Profile {
 
 /// How a body moves: along a fixed direction, or about a fixed pivot.
 #[derive(Clone, Debug, PartialEq)]
-pub enum Motion {
+pub enum Motion<V: Vector = DVec2> {
     /// x(t) = x(0) + s(t)·direction (a unit vector), s in metres.
-    Translation { direction: DVec2, profile: Profile },
+    Translation { direction: V, profile: Profile },
     /// x(t) = pivot + R(s(t))·(x(0) − pivot), s in radians, counter-clockwise.
-    Rotation { pivot: DVec2, profile: Profile },
+    Rotation { pivot: V, profile: Profile },
 }
 
 /// Where a body's point is, how fast it moves and how it accelerates.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PointState {
-    pub pos: DVec2,
-    pub vel: DVec2,
-    pub acc: DVec2,
+pub struct PointState<V: Vector = DVec2> {
+    pub pos: V,
+    pub vel: V,
+    pub acc: V,
 }
 
 /// A rigid placement at one time: p ↦ centre + R·(p − centre) + shift, with its rates.
 #[derive(Clone, Copy, Debug)]
-pub struct Placement {
-    kind: PlacementKind,
+pub struct Placement<V: Vector = DVec2> {
+    kind: PlacementKind<V>,
 }
 
 #[derive(Clone, Copy, Debug)]
-enum PlacementKind {
+enum PlacementKind<V: Vector> {
     Shift {
-        by: DVec2,
-        vel: DVec2,
-        acc: DVec2,
+        by: V,
+        vel: V,
+        acc: V,
     },
     Turn {
-        pivot: DVec2,
+        pivot: V,
         rot: DVec2,
         omega: f64,
         alpha: f64,
     },
     /// A free body: turned about its centre of mass and moved with it.
     Rigid {
-        rest_centre: DVec2,
-        centre: DVec2,
+        rest_centre: V,
+        centre: V,
         rot: DVec2,
-        vel: DVec2,
+        vel: V,
         omega: f64,
-        acc: DVec2,
+        acc: V,
         alpha: f64,
     },
 }
 
-impl Motion {
-    pub fn at(&self, t: f64) -> Placement {
+impl<V: Vector> Motion<V> {
+    pub fn at(&self, t: f64) -> Placement<V> {
         let kind = match self {
             Motion::Translation { direction, profile } => {
                 let k = profile.at(t);
                 PlacementKind::Shift {
-                    by: k.s * *direction,
-                    vel: k.rate * *direction,
-                    acc: k.accel * *direction,
+                    by: *direction * k.s,
+                    vel: *direction * k.rate,
+                    acc: *direction * k.accel,
                 }
             }
             Motion::Rotation { pivot, profile } => {
@@ -221,9 +222,9 @@ impl Motion {
     }
 }
 
-impl Placement {
+impl<V: Vector> Placement<V> {
     /// Where a free body is now, with its rates.
-    pub fn of(body: &RigidBody) -> Self {
+    pub fn of(body: &RigidBody<V>) -> Self {
         let s = &body.state;
         Placement::rigid(
             body.rest_centre,
@@ -237,11 +238,11 @@ impl Placement {
     /// A free body's placement: its centre of mass moved from `rest_centre` to `centre` and the
     /// body turned by `angle` about it, with the centre's and the angle's rates.
     pub fn rigid(
-        rest_centre: DVec2,
-        centre: DVec2,
+        rest_centre: V,
+        centre: V,
         angle: f64,
-        (vel, omega): (DVec2, f64),
-        (acc, alpha): (DVec2, f64),
+        (vel, omega): (V, f64),
+        (acc, alpha): (V, f64),
     ) -> Self {
         Placement {
             kind: PlacementKind::Rigid {
@@ -258,7 +259,7 @@ impl Placement {
 
     /// The point at rest position `p0` (its position at t = 0).
     #[inline]
-    pub fn point(&self, p0: DVec2) -> PointState {
+    pub fn point(&self, p0: V) -> PointState<V> {
         match self.kind {
             PlacementKind::Shift { by, vel, acc } => PointState {
                 pos: p0 + by,
@@ -272,11 +273,11 @@ impl Placement {
                 omega,
                 alpha,
             } => {
-                let r = rot.rotate(p0 - pivot);
+                let r = (p0 - pivot).turned(rot);
                 PointState {
                     pos: pivot + r,
-                    vel: omega * r.perp(),
-                    acc: alpha * r.perp() - omega * omega * r,
+                    vel: r.perp() * omega,
+                    acc: r.perp() * alpha - r * (omega * omega),
                 }
             }
             PlacementKind::Rigid {
@@ -288,29 +289,29 @@ impl Placement {
                 acc,
                 alpha,
             } => {
-                let r = rot.rotate(p0 - rest_centre);
+                let r = (p0 - rest_centre).turned(rot);
                 PointState {
                     pos: centre + r,
-                    vel: vel + omega * r.perp(),
-                    acc: acc + alpha * r.perp() - omega * omega * r,
+                    vel: vel + r.perp() * omega,
+                    acc: acc + r.perp() * alpha - r * (omega * omega),
                 }
             }
         }
     }
 
     /// Where the point now at `p` stood at rest: the inverse of [`Placement::point`].
-    pub fn to_rest(&self, p: DVec2) -> DVec2 {
+    pub fn to_rest(&self, p: V) -> V {
         match self.kind {
             PlacementKind::Shift { by, .. } => p - by,
             PlacementKind::Turn { pivot, rot, .. } => {
-                pivot + DVec2::new(rot.x, -rot.y).rotate(p - pivot)
+                pivot + (p - pivot).turned(DVec2::new(rot.x, -rot.y))
             }
             PlacementKind::Rigid {
                 rest_centre,
                 centre,
                 rot,
                 ..
-            } => rest_centre + DVec2::new(rot.x, -rot.y).rotate(p - centre),
+            } => rest_centre + (p - centre).turned(DVec2::new(rot.x, -rot.y)),
         }
     }
 }
@@ -319,17 +320,17 @@ impl Placement {
 /// layers of wall particles, deep enough for the kernel support, which act only on water on
 /// their side; water on the two sides does not interact through it.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Plate {
+pub struct Plate<V: Vector = DVec2> {
     /// Ends of the mid-segment at t = 0.
-    pub from: DVec2,
-    pub to: DVec2,
+    pub from: V,
+    pub to: V,
     pub thickness: f64,
 }
 
-impl Plate {
+impl<V: Vector> Plate<V> {
     /// The unit normal (the mid-segment's direction turned a quarter counter-clockwise): the
     /// side a face's particles act on is the sign of n·(x − from).
-    pub fn normal(&self) -> DVec2 {
+    pub fn normal(&self) -> V {
         (self.to - self.from).normalize().perp()
     }
 }
@@ -337,22 +338,22 @@ impl Plate {
 /// One body: its wall particles, how it moves (a prescribed `motion`, moved by the water as a
 /// `free` body, or neither: it stands still), whether it is a plate.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Body {
+pub struct Body<V: Vector = DVec2> {
     /// Its particles, indices into the walls.
     pub range: Range<usize>,
-    pub motion: Option<Motion>,
-    pub free: Option<RigidBody>,
-    pub plate: Option<Plate>,
+    pub motion: Option<Motion<V>>,
+    pub free: Option<RigidBody<V>>,
+    pub plate: Option<Plate<V>>,
 }
 
-impl Body {
+impl<V: Vector> Body<V> {
     /// Whether it moves, by prescription or freely.
     pub fn moves(&self) -> bool {
         self.motion.is_some() || self.free.is_some()
     }
 
     /// Where it is at time t (None: where it was set up).
-    pub fn placement(&self, t: f64) -> Option<Placement> {
+    pub fn placement(&self, t: f64) -> Option<Placement<V>> {
         match (&self.motion, &self.free) {
             (Some(m), _) => Some(m.at(t)),
             (None, Some(free)) => Some(Placement::of(free)),
@@ -362,33 +363,47 @@ impl Body {
 }
 
 /// The bodies of a case with their particles' rest positions and current kinematics.
-#[derive(Clone, Debug, Default)]
-pub struct Bodies {
-    pub list: Vec<Body>,
+#[derive(Clone, Debug)]
+pub struct Bodies<V: Vector = DVec2> {
+    pub list: Vec<Body<V>>,
     /// Wall index of the first body particle: walls before it are the fixed tank walls.
     pub first: usize,
     /// Rest positions (t = 0) of the walls `first..`.
-    pub rest: Vec<DVec2>,
+    pub rest: Vec<V>,
     /// For walls `first..`: +1 or −1, the side of its plate a face particle acts on (the sign of
     /// n·(x − from)); 0 for the particles of a solid body.
     pub side: Vec<i8>,
     /// Velocity and acceleration of every wall particle (fixed ones included, at zero); empty
     /// unless some body moves.
-    pub vel: Vec<DVec2>,
-    pub acc: Vec<DVec2>,
+    pub vel: Vec<V>,
+    pub acc: Vec<V>,
     /// The plates' mid-segments where they are now (for the visibility test).
-    pub segments: Vec<Segment>,
+    pub segments: Vec<Segment<V>>,
+}
+
+impl<V: Vector> Default for Bodies<V> {
+    fn default() -> Self {
+        Self {
+            list: Vec::new(),
+            first: 0,
+            rest: Vec::new(),
+            side: Vec::new(),
+            vel: Vec::new(),
+            acc: Vec::new(),
+            segments: Vec::new(),
+        }
+    }
 }
 
 /// A plate's mid-segment at its current position, with the index of its body.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Segment {
-    pub a: DVec2,
-    pub b: DVec2,
+pub struct Segment<V: Vector = DVec2> {
+    pub a: V,
+    pub b: V,
     pub body: usize,
 }
 
-impl Bodies {
+impl<V: Vector> Bodies<V> {
     pub fn is_empty(&self) -> bool {
         self.list.is_empty()
     }
@@ -418,11 +433,11 @@ impl Bodies {
     }
 
     /// The free bodies, in the order of the list.
-    pub fn free(&self) -> impl Iterator<Item = &RigidBody> {
+    pub fn free(&self) -> impl Iterator<Item = &RigidBody<V>> {
         self.list.iter().filter_map(|b| b.free.as_ref())
     }
 
-    pub fn free_mut(&mut self) -> impl Iterator<Item = &mut RigidBody> {
+    pub fn free_mut(&mut self) -> impl Iterator<Item = &mut RigidBody<V>> {
         self.list.iter_mut().filter_map(|b| b.free.as_mut())
     }
 
@@ -432,10 +447,10 @@ impl Bodies {
     }
 
     /// Sets up the kinematic arrays for `walls` wall particles and places the bodies at t = 0.
-    pub fn prepare(&mut self, walls: usize, pos: &mut [DVec2]) {
+    pub fn prepare(&mut self, walls: usize, pos: &mut [V]) {
         if self.any_moving() {
-            self.vel = vec![DVec2::ZERO; walls];
-            self.acc = vec![DVec2::ZERO; walls];
+            self.vel = vec![V::ZERO; walls];
+            self.acc = vec![V::ZERO; walls];
         }
         self.segments = self
             .list
@@ -454,7 +469,7 @@ impl Bodies {
 
     /// Moves the particles of moving bodies to where they are at time t, with their velocity and
     /// acceleration; returns whether anything moved.
-    pub fn place(&mut self, t: f64, pos: &mut [DVec2]) -> bool {
+    pub fn place(&mut self, t: f64, pos: &mut [V]) -> bool {
         let mut moved = false;
         for (k, body) in self.list.iter().enumerate() {
             let Some(at) = body.placement(t) else {
@@ -483,13 +498,13 @@ impl Bodies {
     /// Whether the segment from `x` to `y` crosses a plate's mid-segment: such a pair of fluid
     /// particles does not interact.
     #[inline]
-    pub fn blocked(&self, x: DVec2, y: DVec2) -> bool {
+    pub fn blocked(&self, x: V, y: V) -> bool {
         self.segments.iter().any(|s| crosses(x, y, s.a, s.b))
     }
 
     /// Whether wall particle `w` acts on water at `x`: a plate's face acts only on its side.
     #[inline]
-    pub fn acts_on(&self, w: usize, x: DVec2) -> bool {
+    pub fn acts_on(&self, w: usize, x: V) -> bool {
         if w < self.first {
             return true;
         }
@@ -503,7 +518,7 @@ impl Bodies {
         if side > 0 { d > 0.0 } else { d < 0.0 }
     }
 
-    fn segment_of(&self, w: usize) -> &Segment {
+    fn segment_of(&self, w: usize) -> &Segment<V> {
         self.segments
             .iter()
             .find(|s| self.list[s.body].range.contains(&w))
@@ -513,8 +528,8 @@ impl Bodies {
 
 /// Whether the segments pq and ab cross (touching counts as crossing).
 #[inline]
-fn crosses(p: DVec2, q: DVec2, a: DVec2, b: DVec2) -> bool {
-    let side = |o: DVec2, u: DVec2, v: DVec2| (u - o).perp_dot(v - o);
+fn crosses<V: Vector>(p: V, q: V, a: V, b: V) -> bool {
+    let side = |o: V, u: V, v: V| (u - o).perp_dot(v - o);
     let (d1, d2) = (side(a, b, p), side(a, b, q));
     let (d3, d4) = (side(p, q, a), side(p, q, b));
     d1 * d2 <= 0.0 && d3 * d4 <= 0.0 && !(d1 == 0.0 && d2 == 0.0)

@@ -302,7 +302,7 @@ mod tests {
             fluid,
             walls: &walls,
             rho0: 1000.0,
-            kernel: CubicSpline::new(h),
+            kernel: CubicSpline::new(h, 2),
             support2: 4.0 * h * h,
         };
         AirMap::scan(&spread, [0.0, 1.0, 0.0, 1.0], dx, opening)

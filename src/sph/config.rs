@@ -2,11 +2,12 @@
 
 use super::effects::{EffectsSpec, Tait, TermContext};
 use super::kernel::KernelKind;
+use super::space::Vector;
 use glam::DVec2;
 
 /// Everything the solver needs besides the particles.
 #[derive(Clone, Debug)]
-pub struct SolverConfig {
+pub struct SolverConfig<V: Vector = DVec2> {
     /// The declared effects with their parameters: the scheme computes exactly these.
     pub effects: EffectsSpec,
     /// The equation of state (from the declared pressure effect).
@@ -21,7 +22,7 @@ pub struct SolverConfig {
     /// Courant number of the acoustic limit dt ≤ cfl · h / (c0 + |v|max).
     pub cfl: f64,
     /// Box the neighbour grid covers (particles outside still work, only slower).
-    pub bounds: (DVec2, DVec2),
+    pub bounds: (V, V),
     /// The tank's inside, [x0, x1, y0, y1] [m], and whether a roof closes it.
     pub tank: [f64; 4],
     pub roof: bool,
@@ -37,10 +38,10 @@ pub struct SolverConfig {
     pub obstacles: Vec<[f64; 4]>,
     /// The faces [a, b] of fixed polygons (a bed) that free bodies meet by contact, the water
     /// on their right going from a to b.
-    pub faces: Vec<[glam::DVec2; 2]>,
+    pub faces: Vec<[V; 2]>,
 }
 
-impl SolverConfig {
+impl<V: Vector> SolverConfig<V> {
     /// The two-phase background pressure p_b [Pa] (0 without air particles).
     pub fn background_pressure(&self) -> f64 {
         self.background_pressure

@@ -30,6 +30,7 @@ use super::particles::{
 use super::rigid::{self, Contact, Loads, RigidState, WallLoad};
 use super::scheme::{self, DensitySums, Isa, Scheme};
 use super::shifting::{ShiftStep, Shifting};
+use super::space::Vector;
 use super::timing::{Phase, PhaseTimes, StepClock};
 use glam::DVec2;
 use rayon::prelude::*;
@@ -37,22 +38,22 @@ use std::ops::ControlFlow;
 
 /// Running extremes over a run, for run.json and the health checks.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RunStats {
+pub struct RunStats<V: Vector = DVec2> {
     pub dt_min: f64,
     pub dt_max: f64,
     /// max |ρ/ρ0 − 1| over all fluid particles and all steps.
     pub max_density_error: f64,
     /// Where and when that maximum was reached.
-    pub worst_density: DensityExtreme,
+    pub worst_density: DensityExtreme<V>,
 }
 
 /// The particle with the largest |ρ/ρ0 − 1| seen so far, for a health report that says where.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct DensityExtreme {
+pub struct DensityExtreme<V: Vector = DVec2> {
     /// ρ/ρ0 − 1, signed: compression or tension.
     pub deviation: f64,
     pub id: u32,
-    pub pos: DVec2,
+    pub pos: V,
     pub t: f64,
 }
 
@@ -84,47 +85,47 @@ impl MemoryUse {
 /// from the case; arrays keep their current (cell-sorted) order and the neighbour search its
 /// grid, so that the next sort, and every sum after it, is the same as in an uninterrupted run.
 #[derive(Clone, Debug, PartialEq)]
-pub struct SolverState {
+pub struct SolverState<V: Vector = DVec2> {
     /// The water.
-    pub fluid: ParticleArrays,
+    pub fluid: ParticleArrays<V>,
     pub t: f64,
     pub dt: f64,
     pub steps: u64,
     pub max_speed: f64,
-    pub stats: RunStats,
-    pub neighbours: NeighbourState,
+    pub stats: RunStats<V>,
+    pub neighbours: NeighbourState<V>,
     /// The map of the trapped air (empty without the `entrapped_air` effect).
     pub air: TrappedAirState,
     /// The air particles (with the `air` effect).
-    pub air_phase: Option<AirPhaseState>,
+    pub air_phase: Option<AirPhaseState<V>>,
     /// The water that has left an open tank.
     pub left: Departures,
     /// The free bodies now, and where they were when the lists were last built.
-    pub bodies: Vec<RigidState>,
-    pub bodies_at_build: Vec<RigidState>,
+    pub bodies: Vec<RigidState<V>>,
+    pub bodies_at_build: Vec<RigidState<V>>,
 }
 
 /// [`SolverState`] borrowed, from a running simulation or a saved state: what a checkpoint writes.
 #[derive(Clone, Debug)]
-pub struct SolverView<'a> {
-    pub fluid: ParticleArraysView<'a>,
+pub struct SolverView<'a, V: Vector = DVec2> {
+    pub fluid: ParticleArraysView<'a, V>,
     pub t: f64,
     pub dt: f64,
     pub steps: u64,
     pub max_speed: f64,
-    pub stats: RunStats,
-    pub neighbours: NeighbourView<'a>,
+    pub stats: RunStats<V>,
+    pub neighbours: NeighbourView<'a, V>,
     pub air_labels: &'a [u32],
     pub air_a0: &'a [f64],
-    pub air_phase: Option<AirPhaseView<'a>>,
+    pub air_phase: Option<AirPhaseView<'a, V>>,
     pub left: Departures,
-    pub bodies: Vec<RigidState>,
-    pub bodies_at_build: &'a [RigidState],
+    pub bodies: Vec<RigidState<V>>,
+    pub bodies_at_build: &'a [RigidState<V>],
 }
 
-impl SolverView<'_> {
+impl<V: Vector> SolverView<'_, V> {
     /// An owned copy.
-    pub fn to_state(&self) -> SolverState {
+    pub fn to_state(&self) -> SolverState<V> {
         SolverState {
             fluid: self.fluid.to_owned(),
             t: self.t,
@@ -145,8 +146,8 @@ impl SolverView<'_> {
     }
 }
 
-impl SolverState {
-    pub fn view(&self) -> SolverView<'_> {
+impl<V: Vector> SolverState<V> {
+    pub fn view(&self) -> SolverView<'_, V> {
         SolverView {
             fluid: self.fluid.view(),
             t: self.t,
@@ -171,57 +172,57 @@ impl SolverState {
 pub const LIST_SKIN: f64 = 0.15;
 
 /// A fluid and its walls advancing in time.
-pub struct Simulation {
-    pub fluid: Fluid,
-    pub walls: Walls,
+pub struct Simulation<V: Vector = DVec2> {
+    pub fluid: Fluid<V>,
+    pub walls: Walls<V>,
     pub t: f64,
     pub dt: f64,
     pub steps: u64,
-    pub stats: RunStats,
+    pub stats: RunStats<V>,
     /// Speed and acceleration extremes of the current state.
     pub max_speed: f64,
-    config: SolverConfig,
+    config: SolverConfig<V>,
     /// The body force of the declared effects.
     body: BodyForce,
     /// The smallest time-step limit the declared effects impose (∞ if none).
     effects_dt_limit: f64,
-    scheme: Box<dyn Scheme>,
-    rates: Rates,
-    nb: Neighbourhood,
+    scheme: Box<dyn Scheme<V>>,
+    rates: Rates<V>,
+    nb: Neighbourhood<V>,
     /// Permutation buffer of the re-sort.
-    scratch: Vec<DVec2>,
+    scratch: Vec<V>,
     /// The density pass's per-particle sums, before they become [`Rates::drho`].
     density_sums: Vec<DensitySums>,
     /// Where the particles of moving bodies stood when the lists were last built.
-    walls_at_build: Vec<DVec2>,
+    walls_at_build: Vec<V>,
     /// The air that cavities hold, with the `entrapped_air` effect.
     air: Option<TrappedAir>,
     /// The air particles, with the `air` effect.
-    air_phase: Option<AirPhase>,
+    air_phase: Option<AirPhase<V>>,
     /// Where water leaves the tank (nowhere for a closed one), and what has.
     exit: Exit,
     left: Departures,
     /// With free bodies (or force probes on walls): the water's load on each wall particle at
     /// the last force evaluation; each free body's contact; and the free bodies' states when
     /// the lists were last built.
-    wall_loads: Vec<WallLoad>,
+    wall_loads: Vec<WallLoad<V>>,
     contacts: Vec<Contact>,
-    free_at_build: Vec<RigidState>,
+    free_at_build: Vec<RigidState<V>>,
     /// The `particle_shifting` pass's buffers (empty unless the effect is declared).
     shifting: Shifting,
 }
 
-impl Simulation {
-    pub fn new(fluid: Fluid, walls: Walls, config: SolverConfig) -> Self {
+impl<V: Vector> Simulation<V> {
+    pub fn new(fluid: Fluid<V>, walls: Walls<V>, config: SolverConfig<V>) -> Self {
         Self::two_phase(fluid, None, walls, config)
     }
 
     /// A simulation of the water and, with the `air` effect, of the air particles `gas`.
     pub fn two_phase(
-        mut fluid: Fluid,
-        gas: Option<Fluid>,
-        mut walls: Walls,
-        config: SolverConfig,
+        mut fluid: Fluid<V>,
+        gas: Option<Fluid<V>>,
+        mut walls: Walls<V>,
+        config: SolverConfig<V>,
     ) -> Self {
         let support = 2.0 * config.h;
         // The tank's walls do not move in its frame: sort them by cell once, for locality (the
@@ -282,7 +283,7 @@ impl Simulation {
                     params,
                     effects: &config.effects,
                     water_eos: config.eos,
-                    kernel: config.kernel.any(config.h),
+                    kernel: config.kernel.any(config.h, V::DIM),
                     h: config.h,
                     support,
                     skin: LIST_SKIN * support,
@@ -309,7 +310,7 @@ impl Simulation {
             effects_dt_limit,
             scheme,
             rates: Rates {
-                acc: vec![DVec2::ZERO; n],
+                acc: vec![V::ZERO; n],
                 drho: vec![0.0; n],
             },
             nb: Neighbourhood::new(support, LIST_SKIN * support),
@@ -337,7 +338,7 @@ impl Simulation {
     }
 
     /// The changing part of the state, borrowed: what a checkpoint writes, without a copy.
-    pub fn view(&self) -> SolverView<'_> {
+    pub fn view(&self) -> SolverView<'_, V> {
         SolverView {
             fluid: ParticleArraysView::of(&self.fluid, &self.rates),
             t: self.t,
@@ -356,13 +357,13 @@ impl Simulation {
     }
 
     /// The changing part of the state, for a checkpoint.
-    pub fn save(&self) -> SolverState {
+    pub fn save(&self) -> SolverState<V> {
         self.view().to_state()
     }
 
     /// Takes up a state saved from a simulation of the same case (same particle count); the
     /// next step is then the one the saved run would have taken.
-    pub fn restore(&mut self, s: SolverState) -> Result<(), String> {
+    pub fn restore(&mut self, s: SolverState<V>) -> Result<(), String> {
         if s.fluid.len() as u64 + s.left.particles != self.fluid.len() as u64
             || !s.fluid.consistent()
         {
@@ -426,7 +427,7 @@ impl Simulation {
         Ok(())
     }
 
-    fn set_free_states(&mut self, states: &[RigidState]) {
+    fn set_free_states(&mut self, states: &[RigidState<V>]) {
         for (b, s) in self.walls.bodies.free_mut().zip(states) {
             b.state = *s;
         }
@@ -434,21 +435,21 @@ impl Simulation {
 
     /// The water's load on each wall particle at the last force evaluation (the bodies' always
     /// with free bodies, every one with `loads_on_walls`; empty otherwise).
-    pub fn wall_loads(&self) -> &[WallLoad] {
+    pub fn wall_loads(&self) -> &[WallLoad<V>] {
         &self.wall_loads
     }
 
     /// Where the free bodies are now, in their order.
-    pub fn free_placements(&self) -> Vec<Placement> {
+    pub fn free_placements(&self) -> Vec<Placement<V>> {
         self.walls.bodies.free().map(Placement::of).collect()
     }
 
     /// Momentum of the water and of the free bodies [kg m/s per metre of depth] (sequential
     /// sums: the same on any number of threads).
-    pub fn momentum(&self) -> DVec2 {
-        let water: DVec2 = self.fluid.vel.iter().copied().sum();
-        let bodies: DVec2 = self.walls.bodies.free().map(|b| b.momentum()).sum();
-        self.fluid.mass * water + bodies
+    pub fn momentum(&self) -> V {
+        let water: V = self.fluid.vel.iter().copied().sum();
+        let bodies: V = self.walls.bodies.free().map(|b| b.momentum()).sum();
+        water * self.fluid.mass + bodies
     }
 
     /// The water's load on the bodies' wall particles (on every wall particle with
@@ -480,7 +481,7 @@ impl Simulation {
             return;
         }
         self.measure_loads();
-        let body_force = self.body.at(self.t);
+        let body_force = V::from_plane(self.body.at(self.t));
         let c = &self.config;
         let (tank, fixed) = ((c.tank, c.roof), (&c.obstacles[..], &c.faces[..]));
         let Walls { pos, bodies, .. } = &mut self.walls;
@@ -498,13 +499,13 @@ impl Simulation {
                 vel: &bodies.vel[b.range.clone()],
             }
         };
-        let mut loads: Vec<Loads> = (0..free.len())
+        let mut loads: Vec<Loads<V>> = (0..free.len())
             .map(|i| {
                 let s = side(i);
                 let b = &bodies.list[free[i]];
                 let body = b.free.as_ref().expect("free");
                 water_load(b.range.clone(), pos, &self.wall_loads, s.centre)
-                    + Loads::at(body.mass * body_force, s.centre, s.centre)
+                    + Loads::at(body_force * body.mass, s.centre, s.centre)
                     + body.spring_loads()
                     + rigid::tank_contact(s.contact, s.centre, s.pos, s.vel, tank, fixed)
             })
@@ -528,7 +529,7 @@ impl Simulation {
     }
 
     /// The air particles (with the `air` effect).
-    pub fn air_phase(&self) -> Option<&AirPhase> {
+    pub fn air_phase(&self) -> Option<&AirPhase<V>> {
         self.air_phase.as_ref()
     }
 
@@ -543,16 +544,24 @@ impl Simulation {
         &mut self,
         f: impl FnOnce(&mut TrappedAir, &Spread<AnyKernel>, &Neighbourhood, &mut [DVec2]),
     ) {
-        let Some(air) = &mut self.air else { return };
-        let c = &self.config;
+        // Trapped air exists only in the plane (a case in space cannot declare it).
+        let Some(plane) = self.planar() else { return };
+        let Some(air) = &mut plane.air else { return };
+        let c = &plane.config;
         let spread = Spread {
-            fluid: &self.fluid,
-            walls: &self.walls,
+            fluid: &plane.fluid,
+            walls: &plane.walls,
             rho0: c.eos.rho0,
-            kernel: c.kernel.any(c.h),
+            kernel: c.kernel.any(c.h, 2),
             support2: 4.0 * c.h * c.h,
         };
-        f(air, &spread, &self.nb, &mut self.rates.acc);
+        f(air, &spread, &plane.nb, &mut plane.rates.acc);
+    }
+
+    /// This simulation as a planar one, if it is one: the way to the effects that exist only in
+    /// two dimensions (trapped air, particle shifting), which a case in space cannot declare.
+    fn planar(&mut self) -> Option<&mut Simulation<DVec2>> {
+        (self as &mut dyn std::any::Any).downcast_mut()
     }
 
     /// Places the moving bodies at the current time and tells the neighbour search how far their
@@ -571,12 +580,12 @@ impl Simulation {
         let extent = self.walls.pos[first..]
             .iter()
             .zip(&self.walls_at_build)
-            .map(|(p, p0)| Extent::of((*p - *p0).as_vec2()))
+            .map(|(p, p0)| Extent::of((*p - *p0).as_narrow()))
             .fold(Extent::EMPTY, Extent::merge);
         self.nb.walls_moved(extent);
     }
 
-    pub fn config(&self) -> &SolverConfig {
+    pub fn config(&self) -> &SolverConfig<V> {
         &self.config
     }
 
@@ -597,7 +606,7 @@ impl Simulation {
         self
     }
 
-    pub fn neighbourhood(&self) -> &Neighbourhood {
+    pub fn neighbourhood(&self) -> &Neighbourhood<V> {
         &self.nb
     }
 
@@ -656,7 +665,7 @@ impl Simulation {
     }
 
     /// dv/dt and dρ/dt of the current state's last evaluation.
-    pub fn rates(&self) -> &Rates {
+    pub fn rates(&self) -> &Rates<V> {
         &self.rates
     }
 
@@ -730,7 +739,7 @@ impl Simulation {
     pub fn advance_to(
         &mut self,
         target: f64,
-        mut after_step: impl FnMut(&Simulation) -> ControlFlow<()>,
+        mut after_step: impl FnMut(&Simulation<V>) -> ControlFlow<()>,
     ) -> ControlFlow<()> {
         let tolerance = 1e-9 * self.dt.max(1e-12);
         while self.t < target - tolerance {
@@ -760,7 +769,7 @@ impl Simulation {
     /// Drops the particles that have left the tank over its walls from the solver, counting them
     /// and the energy they carry away; the lists are rebuilt without them.
     fn remove_departed(&mut self) {
-        let (exit, g) = (self.exit, self.body.gravity);
+        let (exit, g) = (self.exit, V::from_plane(self.body.gravity));
         let t = self.t + 0.5 * self.dt;
         let (f, l) = (&self.fluid, &mut self.left);
         let keep: Vec<bool> = f.pos.iter().map(|&x| !exit.passed(x)).collect();
@@ -769,7 +778,7 @@ impl Simulation {
                 l.first = t;
             }
             l.particles += 1;
-            l.over_left += u64::from(f.pos[i].x < exit.left);
+            l.over_left += u64::from(f.pos[i][0] < exit.left);
             l.energy += f.mass * (0.5 * f.vel[i].length_squared() - g.dot(f.pos[i]));
             l.last = t;
         }
@@ -797,10 +806,15 @@ impl Simulation {
 
     /// The declared particle shifting, at the step's end (its lists hold the end positions).
     fn shift(&mut self, dt: f64) {
-        let Some(law) = &self.config.effects.particle_shifting else {
+        if self.config.effects.particle_shifting.is_none() {
+            return;
+        }
+        // Particle shifting exists only in the plane (a case in space cannot declare it).
+        let Some(plane) = self.planar() else { return };
+        let Some(law) = &plane.config.effects.particle_shifting else {
             return;
         };
-        let c = &self.config;
+        let c = &plane.config;
         let step = ShiftStep {
             law,
             kernel: c.kernel,
@@ -808,8 +822,9 @@ impl Simulation {
             dx: c.dx,
             dt,
         };
-        self.shifting
-            .apply(&step, &mut self.nb, &mut self.fluid, &self.walls);
+        plane
+            .shifting
+            .apply(&step, &mut plane.nb, &mut plane.fluid, &plane.walls);
     }
 
     /// The longest particle shift so far, in units of dx (None without particle shifting).
@@ -820,7 +835,7 @@ impl Simulation {
 
     /// Rebuilds the neighbour lists if particles may have moved too far since the last build.
     fn ensure_neighbours(&mut self) {
-        let air_stale = |g: &AirPhase| g.is_stale(&self.nb);
+        let air_stale = |g: &AirPhase<V>| g.is_stale(&self.nb);
         if self.nb.is_stale() || self.air_phase.as_ref().is_some_and(air_stale) {
             self.rebuild_neighbours();
         }
@@ -861,7 +876,7 @@ impl Simulation {
     /// Pressures (fluid and walls), then accelerations: the scheme's force pass in two timed parts.
     #[inline(always)]
     fn forces_with<C: StepClock>(&mut self, clock: &mut C) {
-        let body = self.body.at(self.t);
+        let body = V::from_plane(self.body.at(self.t));
         self.scheme
             .pressures(body, &self.nb, &mut self.fluid, &mut self.walls);
         if let Some(gas) = &mut self.air_phase {
@@ -884,7 +899,7 @@ impl Simulation {
     }
 
     fn density_rate(&mut self) {
-        let body = self.body.at(self.t);
+        let body = V::from_plane(self.body.at(self.t));
         self.scheme.density_rate(
             body,
             &self.nb,
@@ -956,23 +971,23 @@ impl Simulation {
 /// The water's load on the wall particles `range` (at `pos`), its moment about `centre`: the
 /// pressure and viscous parts each summed in particle order about the origin (the same answer
 /// on any number of threads), then added and moved.
-fn water_load(
+fn water_load<V: Vector>(
     range: std::ops::Range<usize>,
-    pos: &[DVec2],
-    per_wall: &[WallLoad],
-    centre: DVec2,
-) -> Loads {
+    pos: &[V],
+    per_wall: &[WallLoad<V>],
+    centre: V,
+) -> Loads<V> {
     let (mut pressure, mut viscous) = (Loads::default(), Loads::default());
     for w in range {
-        pressure += Loads::at(per_wall[w].pressure, pos[w], DVec2::ZERO);
-        viscous += Loads::at(per_wall[w].viscous, pos[w], DVec2::ZERO);
+        pressure += Loads::at(per_wall[w].pressure, pos[w], V::ZERO);
+        viscous += Loads::at(per_wall[w].viscous, pos[w], V::ZERO);
     }
-    (pressure + viscous).moved(DVec2::ZERO, centre)
+    (pressure + viscous).moved(V::ZERO, centre)
 }
 
 /// Each free body's contact with the tank: as stiff as the water (ρ0 c0², see [`Contact`]), and
 /// damped critically for one particle's share of the body's mass.
-fn contacts(walls: &Walls, config: &SolverConfig) -> Vec<Contact> {
+fn contacts<V: Vector>(walls: &Walls<V>, config: &SolverConfig<V>) -> Vec<Contact> {
     let k = config.eos.rho0 * config.c0 * config.c0;
     walls
         .bodies
@@ -993,7 +1008,7 @@ fn contacts(walls: &Walls, config: &SolverConfig) -> Vec<Contact> {
 /// The step that resolves a free body's bounce on a face: half of 1/ω, ω² = k n / M with n ≈
 /// 2 √N of its N particles touching (one face of a compact body), so that a contact lasts some
 /// six steps.
-fn contact_dt_limit(walls: &Walls, contacts: &[Contact]) -> f64 {
+fn contact_dt_limit<V: Vector>(walls: &Walls<V>, contacts: &[Contact]) -> f64 {
     walls
         .bodies
         .list

@@ -1,4 +1,4 @@
-//! Smoothing kernels in 2D, both with support radius 2h.
+//! Smoothing kernels, normalised in two or three dimensions, both with support radius 2h.
 
 use serde::Deserialize;
 use std::f64::consts::PI;
@@ -9,7 +9,7 @@ use std::f64::consts::PI;
 pub enum KernelKind {
     /// Monaghan's cubic spline (paper eq. 4).
     CubicSpline,
-    /// Wendland C2 (Wendland 1995), 2D.
+    /// Wendland C2 (Wendland 1995).
     WendlandC2,
 }
 
@@ -40,11 +40,12 @@ impl KernelKind {
         }
     }
 
-    /// Calls `with` with this kernel for smoothing length h, as a concrete type.
-    pub fn with<W: WithKernel>(self, h: f64, with: W) -> W::Output {
+    /// Calls `with` with this kernel for smoothing length h in `dims` dimensions, as a concrete
+    /// type.
+    pub fn with<W: WithKernel>(self, h: f64, dims: usize, with: W) -> W::Output {
         match self {
-            KernelKind::CubicSpline => with.apply(CubicSpline::new(h)),
-            KernelKind::WendlandC2 => with.apply(WendlandC2::new(h)),
+            KernelKind::CubicSpline => with.apply(CubicSpline::new(h, dims)),
+            KernelKind::WendlandC2 => with.apply(WendlandC2::new(h, dims)),
         }
     }
 }
@@ -52,10 +53,10 @@ impl KernelKind {
 impl KernelKind {
     /// This kernel for smoothing length h, chosen at run time: for the few evaluations outside
     /// the neighbour loops, where a branch per call costs nothing that matters.
-    pub fn any(self, h: f64) -> AnyKernel {
+    pub fn any(self, h: f64, dims: usize) -> AnyKernel {
         match self {
-            KernelKind::CubicSpline => AnyKernel::CubicSpline(CubicSpline::new(h)),
-            KernelKind::WendlandC2 => AnyKernel::WendlandC2(WendlandC2::new(h)),
+            KernelKind::CubicSpline => AnyKernel::CubicSpline(CubicSpline::new(h, dims)),
+            KernelKind::WendlandC2 => AnyKernel::WendlandC2(WendlandC2::new(h, dims)),
         }
     }
 }
@@ -119,7 +120,8 @@ pub trait Kernel: Copy + Send + Sync + 'static {
 }
 
 /// Monaghan's cubic spline, paper eq. 4: W = C { 2/3 − q² + q³/2 (q < 1); (2 − q)³/6 (q < 2) },
-/// q = r/h, with C = 15 / (7π h²) in 2D so that ∫W = 1.
+/// q = r/h, with C = 15 / (7π h²) in 2D and 3 / (2π h³) in 3D so that ∫W = 1 (Monaghan 1992's
+/// σ = 10/7π and 1/π for his form of the same spline, which is ours times 3/2).
 #[derive(Clone, Copy, Debug)]
 pub struct CubicSpline {
     inv_h: f64,
@@ -127,10 +129,15 @@ pub struct CubicSpline {
 }
 
 impl CubicSpline {
-    pub fn new(h: f64) -> Self {
+    /// For smoothing length h in `dims` (2 or 3) dimensions.
+    pub fn new(h: f64, dims: usize) -> Self {
         Self {
             inv_h: 1.0 / h,
-            norm: 15.0 / (7.0 * PI * h * h),
+            norm: if dims == 3 {
+                3.0 / (2.0 * PI * h * h * h)
+            } else {
+                15.0 / (7.0 * PI * h * h)
+            },
         }
     }
 }
@@ -171,8 +178,8 @@ impl Kernel for CubicSpline {
     }
 }
 
-/// Wendland C2 in 2D (Wendland 1995; Dehnen & Aly 2012, table 1):
-/// W = 7 / (4π h²) (1 − q/2)⁴ (1 + 2q), q = r/h < 2.
+/// Wendland C2 (Wendland 1995; Dehnen & Aly 2012, table 1): W = C (1 − q/2)⁴ (1 + 2q), q = r/h
+/// < 2, with C = 7 / (4π h²) in 2D and 21 / (16π h³) in 3D.
 #[derive(Clone, Copy, Debug)]
 pub struct WendlandC2 {
     inv_h: f64,
@@ -180,10 +187,15 @@ pub struct WendlandC2 {
 }
 
 impl WendlandC2 {
-    pub fn new(h: f64) -> Self {
+    /// For smoothing length h in `dims` (2 or 3) dimensions.
+    pub fn new(h: f64, dims: usize) -> Self {
         Self {
             inv_h: 1.0 / h,
-            norm: 7.0 / (4.0 * PI * h * h),
+            norm: if dims == 3 {
+                21.0 / (16.0 * PI * h * h * h)
+            } else {
+                7.0 / (4.0 * PI * h * h)
+            },
         }
     }
 }
@@ -218,14 +230,20 @@ impl Kernel for WendlandC2 {
 mod tests {
     use super::*;
 
-    /// ∫ W dA over the plane, by the midpoint rule on a fine polar grid.
-    fn integral<K: Kernel>(k: &K, h: f64) -> f64 {
+    /// ∫ W dA over the plane (`dims` = 2) or ∫ W dV over space (3), by the midpoint rule on a
+    /// fine radial grid.
+    fn integral<K: Kernel>(k: &K, h: f64, dims: usize) -> f64 {
         let n = 20_000;
         let dr = 2.0 * h / n as f64;
         (0..n)
             .map(|i| {
                 let r = (i as f64 + 0.5) * dr;
-                k.w(r) * 2.0 * PI * r * dr
+                let shell = if dims == 3 {
+                    4.0 * PI * r * r
+                } else {
+                    2.0 * PI * r
+                };
+                k.w(r) * shell * dr
             })
             .sum()
     }
@@ -262,29 +280,35 @@ mod tests {
             );
             assert_eq!(k.wall_grad_factor(1.5 * h), k.grad_factor(1.5 * h));
         }
-        check(CubicSpline::new(0.01), 0.01);
-        check(WendlandC2::new(0.01), 0.01);
+        for dims in [2, 3] {
+            check(CubicSpline::new(0.01, dims), 0.01);
+            check(WendlandC2::new(0.01, dims), 0.01);
+        }
     }
 
     #[test]
     fn kernels_are_normalised() {
         let h = 0.0123;
-        assert!((integral(&CubicSpline::new(h), h) - 1.0).abs() < 1e-6);
-        assert!((integral(&WendlandC2::new(h), h) - 1.0).abs() < 1e-6);
+        for dims in [2, 3] {
+            assert!((integral(&CubicSpline::new(h, dims), h, dims) - 1.0).abs() < 1e-6);
+            assert!((integral(&WendlandC2::new(h, dims), h, dims) - 1.0).abs() < 1e-6);
+        }
     }
 
     #[test]
     fn gradients_match_finite_differences() {
         let h = 0.004;
-        check_gradient(&CubicSpline::new(h), h);
-        check_gradient(&WendlandC2::new(h), h);
+        for dims in [2, 3] {
+            check_gradient(&CubicSpline::new(h, dims), h);
+            check_gradient(&WendlandC2::new(h, dims), h);
+        }
     }
 
     #[test]
     fn kernels_vanish_outside_support() {
         let h = 0.5;
-        assert_eq!(CubicSpline::new(h).w(2.0 * h), 0.0);
-        assert_eq!(WendlandC2::new(h).w(2.0 * h + 1e-12), 0.0);
-        assert_eq!(CubicSpline::new(h).grad_factor(2.5 * h), 0.0);
+        assert_eq!(CubicSpline::new(h, 2).w(2.0 * h), 0.0);
+        assert_eq!(WendlandC2::new(h, 3).w(2.0 * h + 1e-12), 0.0);
+        assert_eq!(CubicSpline::new(h, 3).grad_factor(2.5 * h), 0.0);
     }
 }

@@ -13,6 +13,7 @@ pub mod particles;
 pub mod rigid;
 pub mod scheme;
 pub mod shifting;
+pub mod space;
 pub mod timing;
 pub mod walls;
 

@@ -27,7 +27,8 @@
 
 use super::bodies::Bodies;
 use super::memory::vec_bytes;
-use glam::{DVec2, Vec2};
+use super::space::{NarrowVector, Vector};
+use glam::DVec2;
 use rayon::prelude::*;
 
 /// Most cells a grid has (64 MiB of cell starts): keeps a case with an absurd tank from
@@ -35,23 +36,25 @@ use rayon::prelude::*;
 pub const MAX_CELLS: usize = 1 << 24;
 
 /// Uniform grid over a box; cells are at least `cell` wide. Cells are numbered line by line, the
-/// lines across the box's longer side (columns of a wide box, rows of a tall one), so that a set
-/// sorted by cell comes in many short lines: the units of parallel work of the fluid's pair loops.
+/// lines across the box's longest side (columns of a wide box, rows of a tall one; in space,
+/// slabs), so that a set sorted by cell comes in many short lines: the units of parallel work of
+/// the fluid's pair loops. Within a line, cells go row by row (in the plane a line is one row).
 #[derive(Clone, Debug)]
-pub struct CellGrid {
-    lo: DVec2,
-    hi: DVec2,
+pub struct CellGrid<V: Vector = DVec2> {
+    lo: V,
+    hi: V,
     inv_cell: f64,
-    nx: usize,
-    ny: usize,
-    /// Whether lines are columns (cells numbered cx·ny + cy) rather than rows (cy·nx + cx).
-    by_columns: bool,
+    /// Cells along each axis of the space.
+    n: [usize; 3],
+    /// The axes of the line, the row within it and the position along the row; in the plane
+    /// the row axis is a third, absent one of one cell.
+    axes: [usize; 3],
 }
 
-impl CellGrid {
+impl<V: Vector> CellGrid<V> {
     /// A grid covering [lo, hi] with cells at least `cell` wide, and at most [`MAX_CELLS`]
     /// cells: for an absurdly large box the cells grow instead (slower, still correct).
-    pub fn new(lo: DVec2, hi: DVec2, cell: f64) -> Self {
+    pub fn new(lo: V, hi: V, cell: f64) -> Self {
         let span = hi - lo;
         let fit = |s: f64| {
             let n = (s / cell).floor();
@@ -61,68 +64,89 @@ impl CellGrid {
                 1
             }
         };
-        let (mut nx, mut ny) = (fit(span.x), fit(span.y));
-        while nx * ny > MAX_CELLS {
-            if nx >= ny {
-                nx = nx.div_ceil(2);
-            } else {
-                ny = ny.div_ceil(2);
-            }
+        let mut n = [1; 3];
+        for (a, n) in n.iter_mut().enumerate().take(V::DIM) {
+            *n = fit(span[a]);
         }
-        // Widen the cells so that nx·cell spans the box exactly; a cell never shrinks below `cell`.
-        let cell = (span.x / nx as f64).max(span.y / ny as f64).max(cell);
+        while n.iter().product::<usize>() > MAX_CELLS {
+            // The axis with most cells (the first of equals) halves.
+            let a = (0..V::DIM).fold(0, |m, a| if n[a] > n[m] { a } else { m });
+            n[a] = n[a].div_ceil(2);
+        }
+        // Widen the cells so that n·cell spans the box exactly; a cell never shrinks below `cell`.
+        let cell = (0..V::DIM).fold(cell, |c, a| (span[a] / n[a] as f64).max(c));
+        // Lines across the axis with most cells (the last of equals: rows of a square box),
+        // rows along the other in the plane; in space along the higher of the other two, each
+        // row along the lower one.
+        let line = (0..V::DIM).fold(0, |m, a| if n[a] >= n[m] { a } else { m });
+        let others: Vec<usize> = (0..V::DIM).filter(|&a| a != line).collect();
+        let axes = match others[..] {
+            [along] => [line, 2, along],
+            [along, row] => [line, row, along],
+            _ => unreachable!("two or three axes"),
+        };
         Self {
             lo,
             hi,
             inv_cell: 1.0 / cell,
-            nx,
-            ny,
-            by_columns: nx > ny,
+            n,
+            axes,
         }
     }
 
     pub fn cell_count(&self) -> usize {
-        self.nx * self.ny
+        self.n.iter().product()
     }
 
     /// How many lines of cells there are, and how many cells each holds.
     pub fn lines(&self) -> (usize, usize) {
-        if self.by_columns {
-            (self.nx, self.ny)
-        } else {
-            (self.ny, self.nx)
-        }
+        let [line, row, along] = self.axes;
+        (self.n[line], self.n[row] * self.n[along])
     }
 
-    /// (line, position along it) of cell (cx, cy).
+    /// Rows per line and cells per row.
     #[inline(always)]
-    fn line_coords(&self, (cx, cy): (usize, usize)) -> (usize, usize) {
-        if self.by_columns { (cx, cy) } else { (cy, cx) }
+    fn rows(&self) -> (usize, usize) {
+        (self.n[self.axes[1]], self.n[self.axes[2]])
+    }
+
+    /// (line, row, position along the row) of the cell with coordinates `c`.
+    #[inline(always)]
+    fn line_coords(&self, c: [usize; 3]) -> [usize; 3] {
+        self.axes.map(|a| c[a])
     }
 
     /// The box the grid covers.
-    pub fn bounds(&self) -> (DVec2, DVec2) {
+    pub fn bounds(&self) -> (V, V) {
         (self.lo, self.hi)
     }
 
-    /// Cell coordinates of `p`, None outside the box (or for a non-finite point).
+    /// Cell coordinates of `p` (0 on an absent axis), None outside the box (or for a non-finite
+    /// point).
     #[inline(always)]
-    fn coords(&self, p: DVec2) -> Option<(usize, usize)> {
+    fn coords(&self, p: V) -> Option<[usize; 3]> {
         let c = (p - self.lo) * self.inv_cell;
-        if !(c.x >= 0.0 && c.y >= 0.0) {
-            return None;
+        let mut cell = [0; 3];
+        for a in 0..V::DIM {
+            // NaN (a broken state) is outside too.
+            if c[a].is_nan() || c[a] < 0.0 {
+                return None;
+            }
+            cell[a] = c[a] as usize;
+            if cell[a] >= self.n[a] {
+                return None;
+            }
         }
-        let (cx, cy) = (c.x as usize, c.y as usize);
-        (cx < self.nx && cy < self.ny).then_some((cx, cy))
+        Some(cell)
     }
 
     /// Index of the cell holding `p`; `cell_count()` (the "outside" bucket) outside the box.
     #[inline(always)]
-    pub fn cell_of(&self, p: DVec2) -> usize {
-        let len = self.lines().1;
+    pub fn cell_of(&self, p: V) -> usize {
+        let (rows, len) = self.rows();
         self.coords(p).map_or(self.cell_count(), |c| {
-            let (line, at) = self.line_coords(c);
-            line * len + at
+            let [line, row, at] = self.line_coords(c);
+            (line * rows + row) * len + at
         })
     }
 
@@ -130,7 +154,7 @@ impl CellGrid {
     /// bucket): `order` gets the permutation and `starts` the cell ranges, as [`counting_sort`].
     pub fn bin(
         &self,
-        points: &[DVec2],
+        points: &[V],
         keys: &mut Vec<u32>,
         starts: &mut Vec<u32>,
         order: &mut Vec<u32>,
@@ -142,14 +166,15 @@ impl CellGrid {
         counting_sort(keys, self.cell_count() + 1, starts, order);
     }
 
-    /// Calls `f(range)` for the (up to) three contiguous ranges of a set sorted by cell (`starts`
-    /// from [`counting_sort`]) that hold every member within one cell of `p`. Nothing for a point
-    /// outside the box: the box is fitted with a margin so that no member is within a cell of it.
+    /// Calls `f(range)` for the (up to) three contiguous ranges (nine in space) of a set sorted
+    /// by cell (`starts` from [`counting_sort`]) that hold every member within one cell of `p`.
+    /// Nothing for a point outside the box: the box is fitted with a margin so that no member is
+    /// within a cell of it.
     #[inline(always)]
     pub fn for_each_neighbour_range(
         &self,
         starts: &[u32],
-        p: DVec2,
+        p: V,
         f: impl FnMut(std::ops::Range<usize>),
     ) {
         self.for_each_range_within_cells(starts, p, 1, f);
@@ -160,23 +185,26 @@ impl CellGrid {
     fn for_each_range_within_cells(
         &self,
         starts: &[u32],
-        p: DVec2,
+        p: V,
         reach: usize,
         mut f: impl FnMut(std::ops::Range<usize>),
     ) {
         let Some(c) = self.coords(p) else {
             return;
         };
-        let (line, at) = self.line_coords(c);
-        let (lines, len) = self.lines();
+        let [line, row, at] = self.line_coords(c);
+        let lines = self.lines().0;
+        let (rows, len) = self.rows();
         let a0 = at.saturating_sub(reach);
         let a1 = (at + reach).min(len - 1);
         for line in line.saturating_sub(reach)..=(line + reach).min(lines - 1) {
-            let base = line * len;
-            let start = starts[base + a0] as usize;
-            let end = starts[base + a1 + 1] as usize;
-            if start < end {
-                f(start..end);
+            for row in row.saturating_sub(reach)..=(row + reach).min(rows - 1) {
+                let base = (line * rows + row) * len;
+                let start = starts[base + a0] as usize;
+                let end = starts[base + a1 + 1] as usize;
+                if start < end {
+                    f(start..end);
+                }
             }
         }
     }
@@ -218,24 +246,24 @@ pub fn permute<T: Copy + Send + Sync>(data: &mut [T], order: &[u32], scratch: &m
 
 /// [`permute`] for two scalar fields at once, through a scratch of pairs (one buffer for all of
 /// a re-sort's fields: memory the solver keeps per particle).
-pub fn permute_pair(a: &mut [f64], b: &mut [f64], order: &[u32], scratch: &mut Vec<DVec2>) {
+pub fn permute_pair<V: Vector>(a: &mut [f64], b: &mut [f64], order: &[u32], scratch: &mut Vec<V>) {
     order
         .par_iter()
-        .map(|&i| DVec2::new(a[i as usize], b[i as usize]))
+        .map(|&i| V::pair(a[i as usize], b[i as usize]))
         .collect_into_vec(scratch);
     for ((a, b), s) in a.iter_mut().zip(b.iter_mut()).zip(scratch.iter()) {
-        (*a, *b) = (s.x, s.y);
+        (*a, *b) = (s[0], s[1]);
     }
 }
 
 /// [`permute`] for particle ids, through the same scratch (a u32 is exact in an f64).
-pub fn permute_ids(ids: &mut [u32], order: &[u32], scratch: &mut Vec<DVec2>) {
+pub fn permute_ids<V: Vector>(ids: &mut [u32], order: &[u32], scratch: &mut Vec<V>) {
     order
         .par_iter()
-        .map(|&i| DVec2::new(f64::from(ids[i as usize]), 0.0))
+        .map(|&i| V::pair(f64::from(ids[i as usize]), 0.0))
         .collect_into_vec(scratch);
     for (id, s) in ids.iter_mut().zip(scratch.iter()) {
-        *id = s.x as u32;
+        *id = s[0] as u32;
     }
 }
 
@@ -265,12 +293,12 @@ impl Sight for SeeAll {
 }
 
 /// Plates hide pairs, judged from the fluid positions `seen`.
-struct PastPlates<'a> {
-    bodies: &'a Bodies,
-    seen: &'a [DVec2],
+struct PastPlates<'a, V: Vector> {
+    bodies: &'a Bodies<V>,
+    seen: &'a [V],
 }
 
-impl Sight for PastPlates<'_> {
+impl<V: Vector> Sight for PastPlates<'_, V> {
     const SEES_ALL: bool = false;
     fn fluid_pair(&self, i: usize, j: usize) -> bool {
         !self.bodies.blocked(self.seen[i], self.seen[j])
@@ -335,12 +363,12 @@ impl Near<'_> {
     /// wall loops in scheme.rs and walls.rs keep it written out: through this helper they gave
     /// the same bits but ran 4.7% slower (L/80 dam break, 1 thread, three interleaved runs).
     #[inline(always)]
-    pub fn for_each_within(
+    pub fn for_each_within<V: Vector>(
         self,
-        x: DVec2,
-        set: &[DVec2],
+        x: V,
+        set: &[V],
         support2: f64,
-        mut f: impl FnMut(usize, DVec2, f64),
+        mut f: impl FnMut(usize, V, f64),
     ) {
         self.for_each(|j| {
             let r = x - set[j];
@@ -725,22 +753,22 @@ impl<'a> BlockLists<'a> {
 /// The extremes of the fluid's displacements since the lists were built: the longest, and the
 /// box that holds them all.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Extent {
+pub struct Extent<N: NarrowVector = glam::Vec2> {
     pub longest2: f32,
-    pub lo: Vec2,
-    pub hi: Vec2,
+    pub lo: N,
+    pub hi: N,
 }
 
-impl Extent {
+impl<N: NarrowVector> Extent<N> {
     /// Of no displacement: the identity of [`Extent::merge`].
     pub const EMPTY: Self = Self {
         longest2: 0.0,
-        lo: Vec2::INFINITY,
-        hi: Vec2::NEG_INFINITY,
+        lo: N::INFINITY,
+        hi: N::NEG_INFINITY,
     };
 
     #[inline(always)]
-    pub fn of(d: Vec2) -> Self {
+    pub fn of(d: N) -> Self {
         Self {
             longest2: d.length_squared(),
             lo: d,
@@ -768,11 +796,11 @@ impl Extent {
 /// same order: the grid, the fluid's cell ranges (from the positions of the last rebuild) and how
 /// far each particle has moved since.
 #[derive(Clone, Debug, PartialEq)]
-pub struct NeighbourState {
-    pub grid_lo: DVec2,
-    pub grid_hi: DVec2,
+pub struct NeighbourState<V: Vector = DVec2> {
+    pub grid_lo: V,
+    pub grid_hi: V,
     pub fluid_cells: Vec<u32>,
-    pub displacement: Vec<Vec2>,
+    pub displacement: Vec<V::Narrow>,
     /// Rebuilds so far, so that a resumed run reports the whole run's.
     pub rebuilds: u64,
     /// When the lists were last built: where moving walls stood then follows from it.
@@ -781,18 +809,18 @@ pub struct NeighbourState {
 
 /// [`NeighbourState`] borrowed, for writing a checkpoint without a copy.
 #[derive(Clone, Copy, Debug)]
-pub struct NeighbourView<'a> {
-    pub grid_lo: DVec2,
-    pub grid_hi: DVec2,
+pub struct NeighbourView<'a, V: Vector = DVec2> {
+    pub grid_lo: V,
+    pub grid_hi: V,
     pub fluid_cells: &'a [u32],
-    pub displacement: &'a [Vec2],
+    pub displacement: &'a [V::Narrow],
     pub rebuilds: u64,
     pub built_at: f64,
 }
 
-impl NeighbourView<'_> {
+impl<V: Vector> NeighbourView<'_, V> {
     /// An owned copy.
-    pub fn to_state(&self) -> NeighbourState {
+    pub fn to_state(&self) -> NeighbourState<V> {
         NeighbourState {
             grid_lo: self.grid_lo,
             grid_hi: self.grid_hi,
@@ -804,8 +832,8 @@ impl NeighbourView<'_> {
     }
 }
 
-impl NeighbourState {
-    pub fn view(&self) -> NeighbourView<'_> {
+impl<V: Vector> NeighbourState<V> {
+    pub fn view(&self) -> NeighbourView<'_, V> {
         NeighbourView {
             grid_lo: self.grid_lo,
             grid_hi: self.grid_hi,
@@ -819,12 +847,12 @@ impl NeighbourState {
 
 /// The grid, the cell ranges of fluid and walls, and the neighbour lists.
 #[derive(Clone, Debug)]
-pub struct Neighbourhood {
+pub struct Neighbourhood<V: Vector = DVec2> {
     /// Kernel support 2h: the largest distance at which particles interact.
     support: f64,
     /// Extra list radius: how far particles may close in before the lists are rebuilt.
     skin: f64,
-    pub grid: CellGrid,
+    pub grid: CellGrid<V>,
     /// Cell ranges of the fluid, which is sorted by cell at each rebuild.
     fluid_cells: Vec<u32>,
     /// Walls inside the grid, by cell: `wall_order[wall_cells[c]..wall_cells[c + 1]]`.
@@ -835,11 +863,11 @@ pub struct Neighbourhood {
     /// Per wall particle: fluid particles within the list radius.
     pub wall_lists: NeighbourLists,
     /// Per fluid particle, how far it has moved since the last sort (f32: a bound needs no more).
-    displacement: Vec<Vec2>,
+    displacement: Vec<V::Narrow>,
     /// Extremes of `displacement`, as last measured.
-    extent: Extent,
+    extent: Extent<V::Narrow>,
     /// Extremes of the moving walls' displacements since the last build (empty if none moves).
-    wall_extent: Extent,
+    wall_extent: Extent<V::Narrow>,
     /// The time of the last build (what the moving walls' displacements are measured from).
     pub built_at: f64,
     rebuilds: u64,
@@ -848,13 +876,13 @@ pub struct Neighbourhood {
     order: Vec<u32>,
 }
 
-impl Neighbourhood {
+impl<V: Vector> Neighbourhood<V> {
     /// An empty neighbourhood; call [`Neighbourhood::sort`] and [`Neighbourhood::build_lists`].
     pub fn new(support: f64, skin: f64) -> Self {
         Self {
             support,
             skin,
-            grid: CellGrid::new(DVec2::ZERO, DVec2::ONE, 1.0),
+            grid: CellGrid::new(V::ZERO, V::ONE, 1.0),
             fluid_cells: Vec::new(),
             wall_cells: Vec::new(),
             wall_order: Vec::new(),
@@ -877,18 +905,18 @@ impl Neighbourhood {
 
     /// Each fluid particle's displacement since the lists were built: the integrator adds every
     /// move to it, then reports their [`Extent`] with [`Neighbourhood::moved`].
-    pub fn displacements_mut(&mut self) -> &mut [Vec2] {
+    pub fn displacements_mut(&mut self) -> &mut [V::Narrow] {
         &mut self.displacement
     }
 
     /// Records the extremes of the displacements after a move.
-    pub fn moved(&mut self, extent: Extent) {
+    pub fn moved(&mut self, extent: Extent<V::Narrow>) {
         self.extent = extent;
     }
 
     /// Records the extremes of the moving walls' displacements since the last build: a wall
     /// and a fluid particle close in by at most the diameter of all displacements together.
-    pub fn walls_moved(&mut self, extent: Extent) {
+    pub fn walls_moved(&mut self, extent: Extent<V::Narrow>) {
         self.wall_extent = extent;
     }
 
@@ -925,29 +953,29 @@ impl Neighbourhood {
     /// Fits the grid to the fluid (with a margin of two cells, so that every wall within a cell
     /// of any point near the fluid is in the grid) and sorts the fluid by cell. Returns the
     /// permutation the caller applies to every fluid array before [`Neighbourhood::build_lists`].
-    pub fn sort(&mut self, pos: &[DVec2]) -> &[u32] {
+    pub fn sort(&mut self, pos: &[V]) -> &[u32] {
         let (lo, hi) = pos
             .par_iter()
             .fold(
-                || (DVec2::INFINITY, DVec2::NEG_INFINITY),
+                || (V::INFINITY, V::NEG_INFINITY),
                 |(lo, hi), &p| (lo.min(p), hi.max(p)),
             )
             .reduce(
-                || (DVec2::INFINITY, DVec2::NEG_INFINITY),
+                || (V::INFINITY, V::NEG_INFINITY),
                 |a, b| (a.0.min(b.0), a.1.max(b.1)),
             );
-        let margin = DVec2::splat(2.0 * self.list_radius());
+        let margin = V::splat(2.0 * self.list_radius());
         let (lo, hi) = if lo.is_finite() && hi.is_finite() {
             (lo - margin, hi + margin)
         } else {
-            (DVec2::ZERO, margin)
+            (V::ZERO, margin)
         };
         self.grid = CellGrid::new(lo, hi, self.list_radius());
         self.grid
             .bin(pos, &mut self.keys, &mut self.fluid_cells, &mut self.order);
         self.displacement.clear();
-        self.displacement.resize(pos.len(), Vec2::ZERO);
-        self.extent = Extent::of(Vec2::ZERO);
+        self.displacement.resize(pos.len(), V::Narrow::ZERO);
+        self.extent = Extent::of(V::Narrow::ZERO);
         self.wall_extent = Extent::EMPTY;
         &self.order
     }
@@ -955,7 +983,7 @@ impl Neighbourhood {
     /// Bins the walls into the grid and rebuilds the lists for the fluid positions (sorted by
     /// [`Neighbourhood::sort`], or as restored by [`Neighbourhood::restore`]). With `plates`,
     /// pairs that a thin plate separates are left out (see [`Bodies::blocked`]).
-    pub fn build_lists(&mut self, fluid: &[DVec2], walls: &[DVec2], plates: Option<&Bodies>) {
+    pub fn build_lists(&mut self, fluid: &[V], walls: &[V], plates: Option<&Bodies<V>>) {
         self.build(
             fluid,
             walls,
@@ -970,9 +998,9 @@ impl Neighbourhood {
     /// them (those of the last sort, for a restored run).
     fn build(
         &mut self,
-        fluid: &[DVec2],
-        walls: &[DVec2],
-        plates: Option<(&Bodies, &[DVec2])>,
+        fluid: &[V],
+        walls: &[V],
+        plates: Option<(&Bodies<V>, &[V])>,
         reach: usize,
         radius: f64,
     ) {
@@ -986,8 +1014,8 @@ impl Neighbourhood {
 
     fn build_seeing<S: Sight>(
         &mut self,
-        fluid: &[DVec2],
-        walls: &[DVec2],
+        fluid: &[V],
+        walls: &[V],
         sight: S,
         reach: usize,
         radius: f64,
@@ -1005,11 +1033,12 @@ impl Neighbourhood {
         let mut firsts = std::mem::take(&mut self.keys);
         let this = &*self;
         let (lines, len) = this.grid.lines();
+        let (rows, row_len) = this.grid.rows();
         let cells = &this.fluid_cells;
         // A contiguous range of the fluid: test its distances to x in lockstep (contiguous
         // loads, vectorised), then keep the near ones without a branch (about a third are not
         // near, unpredictably): write each, advance if near.
-        let near_in = |x: DVec2, range: std::ops::Range<usize>, out: &mut Vec<u32>| {
+        let near_in = |x: V, range: std::ops::Range<usize>, out: &mut Vec<u32>| {
             let mut start = range.start;
             while start < range.end {
                 let n = (range.end - start).min(CHUNK);
@@ -1032,7 +1061,8 @@ impl Neighbourhood {
         // The fluid's blocks are its lines of cells (and last, the particles outside the grid,
         // which have no neighbours). Each pair is listed once, by its lower index: particle i
         // of the cell at position a of line l lists the later particles of cells a - 1..=a + 1
-        // of lines l and l + 1, all of which come after it in the cell order. The cells are
+        // of lines l and l + 1 (in space: of its row and the next in line l, of the three rows
+        // around it in line l + 1), all of which come after it in the cell order. The cells are
         // those the sort put the particles in (for a restored run, those of the last rebuild,
         // with `radius` grown to cover the moves since), so a block only reaches into itself
         // and the next.
@@ -1051,14 +1081,22 @@ impl Neighbourhood {
                 while line_cells[*at + 1] as usize <= i {
                     *at += 1;
                 }
-                let at = *at;
-                let (a0, a1) = (at.saturating_sub(1), (at + 1).min(len - 1));
+                let (row, along) = (*at / row_len, *at % row_len);
+                let (a0, a1) = (along.saturating_sub(1), (along + 1).min(row_len - 1));
                 let start = out.len();
-                near_in(fluid[i], i + 1..line_cells[a1 + 1] as usize, out);
+                let row_cells = &line_cells[row * row_len..];
+                near_in(fluid[i], i + 1..row_cells[a1 + 1] as usize, out);
+                // In space, the next row of the line too (in the plane a line is one row).
+                if row + 1 < rows {
+                    let next = &row_cells[row_len..];
+                    near_in(fluid[i], next[a0] as usize..next[a1 + 1] as usize, out);
+                }
                 if line + 1 < lines {
                     let next = &cells[(line + 1) * len..];
-                    let range = next[a0] as usize..next[a1 + 1] as usize;
-                    near_in(fluid[i], range, out);
+                    for row in row.saturating_sub(1)..=(row + 1).min(rows - 1) {
+                        let next = &next[row * row_len..];
+                        near_in(fluid[i], next[a0] as usize..next[a1 + 1] as usize, out);
+                    }
                 }
                 if !S::SEES_ALL {
                     retain_from(out, start, |j| sight.fluid_pair(i, j as usize));
@@ -1106,14 +1144,14 @@ impl Neighbourhood {
     /// Calls `f(j)` for every fluid particle within one cell of `p` (a superset of those within
     /// the support, valid between rebuilds).
     #[inline]
-    pub fn for_each_fluid_near(&self, p: DVec2, mut f: impl FnMut(usize)) {
+    pub fn for_each_fluid_near(&self, p: V, mut f: impl FnMut(usize)) {
         self.grid
             .for_each_neighbour_range(&self.fluid_cells, p, |range| range.for_each(&mut f));
     }
 
     /// Calls `f(w)` for every wall particle within one cell of `p`.
     #[inline]
-    pub fn for_each_wall_near(&self, p: DVec2, mut f: impl FnMut(usize)) {
+    pub fn for_each_wall_near(&self, p: V, mut f: impl FnMut(usize)) {
         self.grid
             .for_each_neighbour_range(&self.wall_cells, p, |range| {
                 for &w in &self.wall_order[range] {
@@ -1122,7 +1160,7 @@ impl Neighbourhood {
             });
     }
 
-    pub fn view(&self) -> NeighbourView<'_> {
+    pub fn view(&self) -> NeighbourView<'_, V> {
         let (grid_lo, grid_hi) = self.grid.bounds();
         NeighbourView {
             grid_lo,
@@ -1134,7 +1172,7 @@ impl Neighbourhood {
         }
     }
 
-    pub fn save(&self) -> NeighbourState {
+    pub fn save(&self) -> NeighbourState<V> {
         self.view().to_state()
     }
 
@@ -1148,10 +1186,10 @@ impl Neighbourhood {
     /// and the extra ones beyond it add exact zeros, so the sums come out the same.
     pub fn restore(
         &mut self,
-        s: NeighbourState,
-        fluid: &[DVec2],
-        walls: &[DVec2],
-        plates: Option<&Bodies>,
+        s: NeighbourState<V>,
+        fluid: &[V],
+        walls: &[V],
+        plates: Option<&Bodies<V>>,
     ) -> Result<(), String> {
         let grid = CellGrid::new(s.grid_lo, s.grid_hi, self.list_radius());
         let consistent = s.fluid_cells.len() == grid.cell_count() + 2
@@ -1171,11 +1209,11 @@ impl Neighbourhood {
         self.displacement = s.displacement;
         // Plates separate the pairs they separated at the last build: judge them from where
         // the fluid was then.
-        let at_build: Vec<DVec2> = match plates {
+        let at_build: Vec<V> = match plates {
             Some(_) => fluid
                 .iter()
                 .zip(&self.displacement)
-                .map(|(p, d)| *p - d.as_dvec2())
+                .map(|(p, d)| *p - V::from_narrow(*d))
                 .collect(),
             None => Vec::new(),
         };
@@ -1206,6 +1244,7 @@ impl Neighbourhood {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::DVec3;
 
     /// Pseudo-random points without a dependency: a fixed linear congruential sequence.
     fn points(n: usize) -> Vec<DVec2> {
@@ -1237,17 +1276,58 @@ mod tests {
 
     #[test]
     fn lists_hold_exactly_the_brute_force_neighbours_in_ascending_order() {
-        let (support, skin) = (0.06, 0.01);
-        let mut fluid = points(800);
         let walls: Vec<DVec2> = (0..200)
             .map(|k| DVec2::new(k as f64 * 0.005, -0.01))
             .collect();
-        let nb = built(support, skin, &mut fluid, &walls);
+        check_lists(points(800), &walls, 0.06);
+    }
+
+    /// The same in space, in a box several cells long, wide and high, so that lines hold rows.
+    #[test]
+    fn lists_in_space_hold_exactly_the_brute_force_neighbours() {
+        let plane = points(3000);
+        let fluid: Vec<DVec3> = plane
+            .iter()
+            .zip(plane.iter().rev())
+            .map(|(a, b)| DVec3::new(a.x, 0.6 * b.x, a.y))
+            .collect();
+        let walls: Vec<DVec3> = (0..400)
+            .map(|k| DVec3::new((k % 20) as f64 * 0.05, (k / 20) as f64 * 0.03, -0.01))
+            .collect();
+        check_lists(fluid, &walls, 0.1);
+    }
+
+    fn check_lists<V: Vector>(mut fluid: Vec<V>, walls: &[V], support: f64) {
+        let brute = |pos: &[V], p: V, radius: f64, skip: usize| -> Vec<u32> {
+            (0..pos.len())
+                .filter(|&j| j != skip && (pos[j] - p).length() < radius)
+                .map(|j| j as u32)
+                .collect()
+        };
+        let skin = 0.01;
+        let mut nb = Neighbourhood::new(support, skin);
+        let order = nb.sort(&fluid).to_vec();
+        permute(&mut fluid, &order, &mut Vec::new());
+        nb.build_lists(&fluid, walls, None);
+        let (lines, len) = nb.grid.lines();
+        assert!(lines > 3 && len > 3, "{lines} lines of {len} cells");
         let radius = support + skin;
         let mut out = vec![(Vec::new(), Vec::new()); fluid.len()];
         nb.fluid_lists
             .par_map(&mut out, |_, f, w| (f.to_vec(), w.to_vec()));
         assert_eq!(nb.fluid_lists.wide_blocks(), 0);
+        // A line's pairs reach only into the next line: what lets the pair loops run the even
+        // lines, then the odd ones, in parallel.
+        let firsts = &nb.fluid_lists.firsts;
+        for b in 0..firsts.len() - 1 {
+            let end = firsts[(b + 2).min(firsts.len() - 1)];
+            for i in firsts[b]..firsts[b + 1] {
+                assert!(
+                    out[i as usize].0.iter().all(|&j| j < end),
+                    "{i} in line {b}"
+                );
+            }
+        }
         for (i, (f, w)) in out.iter().enumerate() {
             // Each fluid pair once, in the list of its lower index.
             let later: Vec<u32> = brute(&fluid, fluid[i], radius, i)
@@ -1257,7 +1337,7 @@ mod tests {
             assert_eq!(*f, later, "fluid of {i}");
             assert_eq!(
                 *w,
-                brute(&walls, fluid[i], radius, usize::MAX),
+                brute(walls, fluid[i], radius, usize::MAX),
                 "walls of {i}"
             );
         }

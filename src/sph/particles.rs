@@ -3,14 +3,15 @@
 
 use super::bodies::Bodies;
 use super::neighbours::{Extent, Neighbourhood};
+use super::space::Vector;
 use glam::DVec2;
 use rayon::prelude::*;
 
 /// The water. All fluid particles carry the same mass ρ0·dx².
 #[derive(Clone, Debug, Default)]
-pub struct Fluid {
-    pub pos: Vec<DVec2>,
-    pub vel: Vec<DVec2>,
+pub struct Fluid<V: Vector = DVec2> {
+    pub pos: Vec<V>,
+    pub vel: Vec<V>,
     pub rho: Vec<f64>,
     /// p/ρ² with p from the equation of state, the pressure term of the momentum equation,
     /// refreshed before each force evaluation (it is only read by the force pass, so a re-sort
@@ -22,7 +23,7 @@ pub struct Fluid {
     pub mass: f64,
 }
 
-impl Fluid {
+impl<V: Vector> Fluid<V> {
     pub fn len(&self) -> usize {
         self.pos.len()
     }
@@ -33,7 +34,7 @@ impl Fluid {
 
     /// x ← x + dt/2 v and ρ ← ρ + dt/2 ρ̇ of one set of particles (the water, or the air), in one
     /// pass, adding the move to the displacements that say when its neighbour lists are stale.
-    pub fn drift_half(&mut self, drho: &[f64], nb: &mut Neighbourhood, half: f64) {
+    pub fn drift_half(&mut self, drho: &[f64], nb: &mut Neighbourhood<V>, half: f64) {
         let Fluid { pos, vel, rho, .. } = self;
         let moved = pos
             .par_iter_mut()
@@ -41,10 +42,10 @@ impl Fluid {
             .zip(vel.par_iter().zip(drho.par_iter()))
             .zip(nb.displacements_mut().par_iter_mut())
             .map(|(((x, r), (v, drho)), d)| {
-                let step = half * *v;
+                let step = *v * half;
                 *x += step;
                 *r += half * *drho;
-                *d += step.as_vec2();
+                *d += step.as_narrow();
                 Extent::of(*d)
             })
             .reduce(|| Extent::EMPTY, Extent::merge);
@@ -56,8 +57,8 @@ impl Fluid {
     /// whether a particle went out over the top of the tank's walls (see [`Exit`]).
     pub fn kick_and_drift(
         &mut self,
-        acc: &[DVec2],
-        nb: &mut Neighbourhood,
+        acc: &[V],
+        nb: &mut Neighbourhood<V>,
         dt: f64,
         exit: Exit,
     ) -> (f64, f64, bool) {
@@ -69,10 +70,10 @@ impl Fluid {
             .zip(acc.par_iter())
             .zip(nb.displacements_mut().par_iter_mut())
             .map(|(((x, v), a), d)| {
-                *v += dt * *a;
-                let step = half * *v;
+                *v += *a * dt;
+                let step = *v * half;
                 *x += step;
-                *d += step.as_vec2();
+                *d += step.as_narrow();
                 let out = exit.passed(*x);
                 (v.length_squared(), a.length_squared(), Extent::of(*d), out)
             })
@@ -89,7 +90,7 @@ impl Fluid {
 
     /// Keeps the particles whose flag in `keep` is set, in their order, in the set and in
     /// `rates`. Sequential: the same on any number of threads.
-    pub fn retain(&mut self, rates: &mut Rates, keep: &[bool]) {
+    pub fn retain(&mut self, rates: &mut Rates<V>, keep: &[bool]) {
         fn retain<T>(v: &mut Vec<T>, keep: &[bool]) {
             let mut k = keep.iter();
             v.retain(|_| *k.next().expect("one flag per particle"));
@@ -127,8 +128,8 @@ impl Exit {
 
     /// Whether a particle at `x` has left the tank.
     #[inline(always)]
-    pub fn passed(&self, x: DVec2) -> bool {
-        x.y > self.top && (x.x < self.left || x.x > self.right)
+    pub fn passed<V: Vector>(&self, x: V) -> bool {
+        x.up() > self.top && (x[0] < self.left || x[0] > self.right)
     }
 }
 
@@ -147,36 +148,36 @@ pub struct Departures {
 
 /// Time derivatives of the fluid state, from one force evaluation.
 #[derive(Clone, Debug, Default)]
-pub struct Rates {
-    pub acc: Vec<DVec2>,
+pub struct Rates<V: Vector = DVec2> {
+    pub acc: Vec<V>,
     pub drho: Vec<f64>,
 }
 
 /// One particle set's changing arrays (the water's, or the air's) in their current cell-sorted
 /// order, with the rates of the last force evaluation: what a checkpoint keeps of each set.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct ParticleArrays {
-    pub pos: Vec<DVec2>,
-    pub vel: Vec<DVec2>,
+pub struct ParticleArrays<V: Vector = DVec2> {
+    pub pos: Vec<V>,
+    pub vel: Vec<V>,
     pub rho: Vec<f64>,
     pub id: Vec<u32>,
-    pub acc: Vec<DVec2>,
+    pub acc: Vec<V>,
     pub drho: Vec<f64>,
 }
 
 /// [`ParticleArrays`] borrowed, from a running simulation or a saved state.
 #[derive(Clone, Copy, Debug)]
-pub struct ParticleArraysView<'a> {
-    pub pos: &'a [DVec2],
-    pub vel: &'a [DVec2],
+pub struct ParticleArraysView<'a, V: Vector = DVec2> {
+    pub pos: &'a [V],
+    pub vel: &'a [V],
     pub rho: &'a [f64],
     pub id: &'a [u32],
-    pub acc: &'a [DVec2],
+    pub acc: &'a [V],
     pub drho: &'a [f64],
 }
 
-impl<'a> ParticleArraysView<'a> {
-    pub fn of(set: &'a Fluid, rates: &'a Rates) -> Self {
+impl<'a, V: Vector> ParticleArraysView<'a, V> {
+    pub fn of(set: &'a Fluid<V>, rates: &'a Rates<V>) -> Self {
         Self {
             pos: &set.pos,
             vel: &set.vel,
@@ -187,7 +188,7 @@ impl<'a> ParticleArraysView<'a> {
         }
     }
 
-    pub fn to_owned(&self) -> ParticleArrays {
+    pub fn to_owned(&self) -> ParticleArrays<V> {
         ParticleArrays {
             pos: self.pos.to_vec(),
             vel: self.vel.to_vec(),
@@ -199,8 +200,8 @@ impl<'a> ParticleArraysView<'a> {
     }
 }
 
-impl ParticleArrays {
-    pub fn view(&self) -> ParticleArraysView<'_> {
+impl<V: Vector> ParticleArrays<V> {
+    pub fn view(&self) -> ParticleArraysView<'_, V> {
         ParticleArraysView {
             pos: &self.pos,
             vel: &self.vel,
@@ -232,7 +233,7 @@ impl ParticleArrays {
     }
 
     /// Puts the arrays back into the set and its rates.
-    pub fn restore_into(self, set: &mut Fluid, rates: &mut Rates) {
+    pub fn restore_into(self, set: &mut Fluid<V>, rates: &mut Rates<V>) {
         (set.pos, set.vel, set.rho, set.id) = (self.pos, self.vel, self.rho, self.id);
         (rates.acc, rates.drho) = (self.acc, self.drho);
     }
@@ -242,39 +243,39 @@ impl ParticleArrays {
 /// and ghost velocity are extrapolated from the fluid before each force evaluation. The tank's
 /// walls come first; the particles of bodies (which may move) follow, see [`Bodies`].
 #[derive(Clone, Debug, Default)]
-pub struct Walls {
-    pub pos: Vec<DVec2>,
+pub struct Walls<V: Vector = DVec2> {
+    pub pos: Vec<V>,
     pub mass: Vec<f64>,
     /// What the fluid around each wall particle implies, read together by the force loop.
-    pub state: Vec<WallState>,
+    pub state: Vec<WallState<V>>,
     /// Obstacles and plates with their motions; empty for a plain tank.
-    pub bodies: Bodies,
+    pub bodies: Bodies<V>,
 }
 
 /// A wall particle's extrapolated values.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct WallState {
+pub struct WallState<V: Vector = DVec2> {
     pub p: f64,
     pub rho: f64,
     /// p/ρ², what the momentum equation reads.
     pub p_term: f64,
     /// Velocity the fluid sees in viscous terms (no-slip: mirrored fluid velocity).
-    pub ghost_vel: DVec2,
+    pub ghost_vel: V,
 }
 
-impl WallState {
+impl<V: Vector> WallState<V> {
     /// No fluid near: no pressure, reference density, at rest.
     pub fn at_rest(rho0: f64) -> Self {
         Self {
             p: 0.0,
             rho: rho0,
             p_term: 0.0,
-            ghost_vel: DVec2::ZERO,
+            ghost_vel: V::ZERO,
         }
     }
 }
 
-impl Walls {
+impl<V: Vector> Walls<V> {
     pub fn len(&self) -> usize {
         self.pos.len()
     }

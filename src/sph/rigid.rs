@@ -10,6 +10,7 @@
 //! In 2D a body has three degrees of freedom, surge (x), heave (y) and roll (the angle); a
 //! [`Dofs`] says which are free, a hinge makes roll about a fixed point the only one.
 
+use super::space::Vector;
 use glam::DVec2;
 
 /// Which degrees of freedom a body has (true: free).
@@ -31,10 +32,10 @@ impl Dofs {
 /// A linear spring (or mooring line) from a fixed anchor to a point of the body, with a dashpot:
 /// F = −(k (L − L0) + c dL/dt) along the line, pulling and pushing alike.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Spring {
-    pub anchor: DVec2,
+pub struct Spring<V: Vector = DVec2> {
+    pub anchor: V,
     /// The body's point at rest (t = 0).
-    pub attach: DVec2,
+    pub attach: V,
     /// k [N/m per metre of depth].
     pub stiffness: f64,
     /// L0 [m].
@@ -43,20 +44,20 @@ pub struct Spring {
     pub damping: f64,
 }
 
-impl Spring {
+impl<V: Vector> Spring<V> {
     /// The spring's force on the body at the attachment point `p` moving at `v`.
-    pub fn force(&self, p: DVec2, v: DVec2) -> DVec2 {
+    pub fn force(&self, p: V, v: V) -> V {
         let d = p - self.anchor;
         let length = d.length();
         if length <= 0.0 {
-            return DVec2::ZERO;
+            return V::ZERO;
         }
         let u = d / length;
-        -(self.stiffness * (length - self.rest_length) + self.damping * v.dot(u)) * u
+        u * -(self.stiffness * (length - self.rest_length) + self.damping * v.dot(u))
     }
 
     /// k (L − L0)² / 2 at the attachment point `p`.
-    pub fn energy(&self, p: DVec2) -> f64 {
+    pub fn energy(&self, p: V) -> f64 {
         let stretch = (p - self.anchor).length() - self.rest_length;
         0.5 * self.stiffness * stretch * stretch
     }
@@ -66,25 +67,25 @@ impl Spring {
 /// rest orientation), their rates, and the accelerations of the last kick (which the walls'
 /// pressure extrapolation reads, Adami et al. 2012 eq. 27).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct RigidState {
-    pub centre: DVec2,
+pub struct RigidState<V: Vector = DVec2> {
+    pub centre: V,
     pub angle: f64,
-    pub vel: DVec2,
+    pub vel: V,
     pub omega: f64,
-    pub acc: DVec2,
+    pub acc: V,
     pub alpha: f64,
 }
 
 /// A force and its moment about the body's centre of mass [N, N m, per metre of depth].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Loads {
-    pub force: DVec2,
+pub struct Loads<V: Vector = DVec2> {
+    pub force: V,
     pub moment: f64,
 }
 
-impl Loads {
+impl<V: Vector> Loads<V> {
     /// The load of `force` acting at `at` on a body whose centre of mass is `centre`.
-    pub fn at(force: DVec2, at: DVec2, centre: DVec2) -> Self {
+    pub fn at(force: V, at: V, centre: V) -> Self {
         Loads {
             force,
             moment: (at - centre).perp_dot(force),
@@ -92,9 +93,9 @@ impl Loads {
     }
 }
 
-impl Loads {
+impl<V: Vector> Loads<V> {
     /// The same load with its moment taken about `to` instead of about `from`.
-    pub fn moved(self, from: DVec2, to: DVec2) -> Self {
+    pub fn moved(self, from: V, to: V) -> Self {
         Loads {
             force: self.force,
             moment: self.moment + (from - to).perp_dot(self.force),
@@ -104,30 +105,30 @@ impl Loads {
 
 /// The force the fluid exerts on one wall particle [N per metre of depth].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct WallLoad {
-    pub pressure: DVec2,
-    pub viscous: DVec2,
+pub struct WallLoad<V: Vector = DVec2> {
+    pub pressure: V,
+    pub viscous: V,
 }
 
 /// The contact load on a free body (moment about its centre of mass) from the tank's floor,
 /// side walls and roof (if `roof`), [x0, x1, y0, y1] = `tank`, from the fixed rectangles
 /// `obstacles` ([x0, x1, y0, y1] each) and from the fixed `faces` [a, b] of polygons (the water
 /// on their right, going from a to b), on its particles at `pos` moving at `vel`.
-pub fn tank_contact(
+pub fn tank_contact<V: Vector>(
     contact: &Contact,
-    centre: DVec2,
-    pos: &[DVec2],
-    vel: &[DVec2],
+    centre: V,
+    pos: &[V],
+    vel: &[V],
     (tank, roof): ([f64; 4], bool),
-    (obstacles, faces): (&[[f64; 4]], &[[DVec2; 2]]),
-) -> Loads {
+    (obstacles, faces): (&[[f64; 4]], &[[V; 2]]),
+) -> Loads<V> {
     let [x0, x1, y0, y1] = tank;
     let mut loads = Loads::default();
     for (&p, &v) in pos.iter().zip(vel) {
         // From the nearest point of each face, on the water's side only.
         for &[a, b] in faces {
             let ab = b - a;
-            let q = a + ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) * ab;
+            let q = a + ab * ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
             let distance = (p - q).length();
             if distance > 0.0 && distance < contact.reach && (p - a).perp_dot(ab) > 0.0 {
                 let n = (p - q) / distance;
@@ -137,7 +138,8 @@ pub fn tank_contact(
         // From the nearest point of each obstacle; a particle inside one (never, while contact
         // holds) gets nothing rather than a push in an arbitrary direction.
         for &[a0, a1, b0, b1] in obstacles {
-            let q = DVec2::new(p.x.clamp(a0, a1), p.y.clamp(b0, b1));
+            let mut q = p;
+            (q[0], q[V::DIM - 1]) = (p[0].clamp(a0, a1), p.up().clamp(b0, b1));
             let distance = (p - q).length();
             if distance > 0.0 && distance < contact.reach {
                 let n = (p - q) / distance;
@@ -145,11 +147,12 @@ pub fn tank_contact(
             }
         }
         // Distance to each face and the face's normal into the tank.
+        let (x, up) = (V::along(0, 1.0), V::along(V::DIM - 1, 1.0));
         let faces = [
-            (p.y - y0, DVec2::Y),
-            (p.x - x0, DVec2::X),
-            (x1 - p.x, -DVec2::X),
-            (if roof { y1 - p.y } else { f64::INFINITY }, -DVec2::Y),
+            (p.up() - y0, up),
+            (p[0] - x0, x),
+            (x1 - p[0], -x),
+            (if roof { y1 - p.up() } else { f64::INFINITY }, -up),
         ];
         for (distance, n) in faces {
             let depth = contact.reach - distance;
@@ -162,18 +165,18 @@ pub fn tank_contact(
 }
 
 /// One free body's particles now, for contact between bodies.
-pub struct ContactSide<'a> {
+pub struct ContactSide<'a, V: Vector = DVec2> {
     pub contact: &'a Contact,
-    pub centre: DVec2,
-    pub pos: &'a [DVec2],
-    pub vel: &'a [DVec2],
+    pub centre: V,
+    pub pos: &'a [V],
+    pub vel: &'a [V],
 }
 
 /// The contact loads between two free bodies (each about its own centre of mass), equal and
 /// opposite particle pair by particle pair, so that contact conserves momentum as the water
 /// does. Two bodies whose particles cannot come within reach are skipped at once.
-pub fn pair_contact(a: &ContactSide, b: &ContactSide) -> (Loads, Loads) {
-    let radius = |s: &ContactSide| {
+pub fn pair_contact<V: Vector>(a: &ContactSide<V>, b: &ContactSide<V>) -> (Loads<V>, Loads<V>) {
+    let radius = |s: &ContactSide<V>| {
         s.pos
             .iter()
             .map(|p| (*p - s.centre).length())
@@ -204,9 +207,9 @@ pub fn pair_contact(a: &ContactSide, b: &ContactSide) -> (Loads, Loads) {
     (la, lb)
 }
 
-impl std::ops::Add for Loads {
-    type Output = Loads;
-    fn add(self, o: Loads) -> Loads {
+impl<V: Vector> std::ops::Add for Loads<V> {
+    type Output = Loads<V>;
+    fn add(self, o: Loads<V>) -> Loads<V> {
         Loads {
             force: self.force + o.force,
             moment: self.moment + o.moment,
@@ -214,38 +217,38 @@ impl std::ops::Add for Loads {
     }
 }
 
-impl std::ops::AddAssign for Loads {
-    fn add_assign(&mut self, o: Loads) {
+impl<V: Vector> std::ops::AddAssign for Loads<V> {
+    fn add_assign(&mut self, o: Loads<V>) {
         *self = *self + o;
     }
 }
 
 /// A free body's constants and its state.
 #[derive(Clone, Debug, PartialEq)]
-pub struct RigidBody {
+pub struct RigidBody<V: Vector = DVec2> {
     /// [kg per metre of depth].
     pub mass: f64,
     /// About the centre of mass [kg m² per metre of depth].
     pub inertia: f64,
     /// The centre of mass at rest (t = 0).
-    pub rest_centre: DVec2,
+    pub rest_centre: V,
     pub dofs: Dofs,
     /// A fixed point the body turns about (then roll is its only freedom).
-    pub hinge: Option<DVec2>,
-    pub springs: Vec<Spring>,
+    pub hinge: Option<V>,
+    pub springs: Vec<Spring<V>>,
     /// Coulomb's coefficient against walls and other bodies.
     pub friction: f64,
     /// Held still until this time [s].
     pub release: f64,
-    pub state: RigidState,
+    pub state: RigidState<V>,
 }
 
 /// Friction of a body that does not say: wet wood or plastic on glass lies around 0.2-0.4.
 pub const DEFAULT_FRICTION: f64 = 0.3;
 
-impl RigidBody {
+impl<V: Vector> RigidBody<V> {
     /// A body at rest where it was set up, moving at `vel` and turning at `omega`.
-    pub fn new(mass: f64, inertia: f64, centre: DVec2, dofs: Dofs, vel: DVec2, omega: f64) -> Self {
+    pub fn new(mass: f64, inertia: f64, centre: V, dofs: Dofs, vel: V, omega: f64) -> Self {
         let mut body = RigidBody {
             mass,
             inertia,
@@ -260,16 +263,16 @@ impl RigidBody {
                 ..RigidState::default()
             },
         };
-        body.state.vel = body.free_part(vel);
+        body.state.vel = Self::free_part(dofs, vel);
         body.state.omega = if dofs.roll { omega } else { 0.0 };
         body
     }
 
     /// Where the body's point at rest position `p0` is now, and its velocity.
-    pub fn point(&self, p0: DVec2) -> (DVec2, DVec2) {
+    pub fn point(&self, p0: V) -> (V, V) {
         let s = &self.state;
-        let r = DVec2::from_angle(s.angle).rotate(p0 - self.rest_centre);
-        (s.centre + r, s.vel + s.omega * r.perp())
+        let r = (p0 - self.rest_centre).turned(DVec2::from_angle(s.angle));
+        (s.centre + r, s.vel + r.perp() * s.omega)
     }
 
     /// x ← x + dt/2 v for the centre and θ ← θ + dt/2 ω (about the hinge, if any).
@@ -278,17 +281,17 @@ impl RigidBody {
         s.angle += half * s.omega;
         match self.hinge {
             Some(h) => {
-                let r = DVec2::from_angle(s.angle).rotate(self.rest_centre - h);
+                let r = (self.rest_centre - h).turned(DVec2::from_angle(s.angle));
                 s.centre = h + r;
-                s.vel = s.omega * r.perp();
+                s.vel = r.perp() * s.omega;
             }
-            None => s.centre += half * s.vel,
+            None => s.centre += s.vel * half,
         }
     }
 
     /// v ← v + dt F/M and ω ← ω + dt T/I for the free degrees of freedom, from the loads of the
     /// half step (Newton and Euler; about a hinge, T and I are taken about it, with I + M r²).
-    pub fn kick(&mut self, loads: Loads, dt: f64) {
+    pub fn kick(&mut self, loads: Loads<V>, dt: f64) {
         let s = &mut self.state;
         match self.hinge {
             Some(h) => {
@@ -297,35 +300,37 @@ impl RigidBody {
                 s.alpha = moment / (self.inertia + self.mass * r.length_squared());
                 let omega = s.omega;
                 s.omega += dt * s.alpha;
-                s.acc = s.alpha * r.perp() - omega * omega * r;
-                s.vel = s.omega * r.perp();
+                s.acc = r.perp() * s.alpha - r * (omega * omega);
+                s.vel = r.perp() * s.omega;
             }
             None => {
                 let acc = loads.force / self.mass;
-                s.acc = DVec2::new(
-                    if self.dofs.surge { acc.x } else { 0.0 },
-                    if self.dofs.heave { acc.y } else { 0.0 },
-                );
+                s.acc = Self::free_part(self.dofs, acc);
                 s.alpha = if self.dofs.roll {
                     loads.moment / self.inertia
                 } else {
                     0.0
                 };
-                s.vel += dt * s.acc;
+                s.vel += s.acc * dt;
                 s.omega += dt * s.alpha;
             }
         }
     }
 
-    fn free_part(&self, v: DVec2) -> DVec2 {
-        DVec2::new(
-            if self.dofs.surge { v.x } else { 0.0 },
-            if self.dofs.heave { v.y } else { 0.0 },
-        )
+    /// `v` on the free translations: surge along x, heave up (and none across, in space).
+    fn free_part(dofs: Dofs, v: V) -> V {
+        let mut free = V::ZERO;
+        if dofs.surge {
+            free[0] = v[0];
+        }
+        if dofs.heave {
+            free[V::DIM - 1] = v.up();
+        }
+        free
     }
 
     /// The springs' loads now.
-    pub fn spring_loads(&self) -> Loads {
+    pub fn spring_loads(&self) -> Loads<V> {
         let mut loads = Loads::default();
         for s in &self.springs {
             let (p, v) = self.point(s.attach);
@@ -335,7 +340,7 @@ impl RigidBody {
     }
 
     /// Kinetic energy, potential energy in the body force `g`, and the springs' elastic energy.
-    pub fn energy(&self, g: DVec2) -> f64 {
+    pub fn energy(&self, g: V) -> f64 {
         let s = &self.state;
         let springs: f64 = self
             .springs
@@ -348,8 +353,8 @@ impl RigidBody {
     }
 
     /// Momentum [kg m/s per metre of depth].
-    pub fn momentum(&self) -> DVec2 {
-        self.mass * self.state.vel
+    pub fn momentum(&self) -> V {
+        self.state.vel * self.mass
     }
 }
 
@@ -385,21 +390,21 @@ pub struct Contact {
 impl Contact {
     /// The force on a body particle `depth` into a face (≥ 0) with inward normal `n` (pointing
     /// away from the face, into the water), moving at `v`.
-    pub fn force(&self, depth: f64, n: DVec2, v: DVec2) -> DVec2 {
+    pub fn force<V: Vector>(&self, depth: f64, n: V, v: V) -> V {
         let vn = v.dot(n);
         let normal = (self.stiffness * depth - self.damping * vn).max(0.0);
         if normal == 0.0 {
-            return DVec2::ZERO;
+            return V::ZERO;
         }
-        let vt = v - vn * n;
+        let vt = v - n * vn;
         let slip = vt.length();
         // Viscous friction up to Coulomb's limit: a body that slides slows, one at rest stays.
         let friction = if slip > 0.0 {
-            -(self.damping * slip).min(self.friction * normal) * vt / slip
+            vt * -(self.damping * slip).min(self.friction * normal) / slip
         } else {
-            DVec2::ZERO
+            V::ZERO
         };
-        normal * n + friction
+        n * normal + friction
     }
 }
 

@@ -10,8 +10,8 @@ use super::kernel::{Kernel, WithKernel};
 use super::neighbours::{BlockLists, CHUNK, Near, NeighbourLists, Neighbourhood};
 use super::particles::{Fluid, WallState, Walls};
 use super::rigid::WallLoad;
+use super::space::Vector;
 use super::walls::{self, AtRest, Moving, WallKinematics};
-use glam::DVec2;
 use rayon::prelude::*;
 
 macro_rules! continuity {
@@ -28,26 +28,26 @@ pub const CONTINUITY: &str = continuity!();
 /// equation) and the density rate (continuity equation and density diffusion). They are separate
 /// passes because a stable time integrator needs the density rate with the velocities the forces
 /// have just produced (see [`crate::sph::integrator`]).
-pub trait Scheme: Send + Sync {
+pub trait Scheme<V: Vector>: Send + Sync {
     /// The first part of the force evaluation: the fluid's p/ρ² from the equation of state, then
     /// wall pressures (and no-slip ghost velocities) extrapolated from the fluid.
-    fn pressures(&self, body: DVec2, nb: &Neighbourhood, fluid: &mut Fluid, walls: &mut Walls);
+    fn pressures(&self, body: V, nb: &Neighbourhood<V>, fluid: &mut Fluid<V>, walls: &mut Walls<V>);
     /// The second part: dv/dt of every fluid particle from the pressures.
     fn accelerations(
         &self,
-        body: DVec2,
-        nb: &Neighbourhood,
-        fluid: &Fluid,
-        walls: &Walls,
-        acc: &mut [DVec2],
+        body: V,
+        nb: &Neighbourhood<V>,
+        fluid: &Fluid<V>,
+        walls: &Walls<V>,
+        acc: &mut [V],
     );
     /// Writes dρ/dt of every fluid particle; `work` (one per particle) holds the pass's sums.
     fn density_rate(
         &self,
-        body: DVec2,
-        nb: &Neighbourhood,
-        fluid: &Fluid,
-        walls: &Walls,
+        body: V,
+        nb: &Neighbourhood<V>,
+        fluid: &Fluid<V>,
+        walls: &Walls<V>,
         work: &mut [DensitySums],
         drho: &mut [f64],
     );
@@ -57,11 +57,11 @@ pub trait Scheme: Send + Sync {
     /// without loss; also the work moving walls do.
     fn wall_loads(
         &self,
-        nb: &Neighbourhood,
-        fluid: &Fluid,
-        walls: &Walls,
+        nb: &Neighbourhood<V>,
+        fluid: &Fluid<V>,
+        walls: &Walls<V>,
         from: usize,
-        out: &mut [WallLoad],
+        out: &mut [WallLoad<V>],
     );
     /// The instruction set its loops run on.
     fn isa(&self) -> Isa;
@@ -117,19 +117,21 @@ impl Isa {
 }
 
 /// Builds the loops specialised for exactly the declared effects, for the instruction set `isa`.
-pub fn assemble(config: &SolverConfig, isa: Isa) -> Box<dyn Scheme> {
-    config.kernel.with(config.h, Assembly { config, isa })
+pub fn assemble<V: Vector>(config: &SolverConfig<V>, isa: Isa) -> Box<dyn Scheme<V>> {
+    config
+        .kernel
+        .with(config.h, V::DIM, Assembly { config, isa })
 }
 
 /// The scheme being assembled: first the kernel is fixed, then the chain of terms.
-struct Assembly<'a> {
-    config: &'a SolverConfig,
+struct Assembly<'a, V: Vector> {
+    config: &'a SolverConfig<V>,
     isa: Isa,
 }
 
-impl WithKernel for Assembly<'_> {
-    type Output = Box<dyn Scheme>;
-    fn apply<K: Kernel>(self, kernel: K) -> Box<dyn Scheme> {
+impl<V: Vector> WithKernel for Assembly<'_, V> {
+    type Output = Box<dyn Scheme<V>>;
+    fn apply<K: Kernel>(self, kernel: K) -> Box<dyn Scheme<V>> {
         effects::with_terms(
             &self.config.effects,
             &self.config.terms(),
@@ -142,15 +144,19 @@ impl WithKernel for Assembly<'_> {
     }
 }
 
-struct WithKernelAndTerms<'a, K> {
+struct WithKernelAndTerms<'a, K, V: Vector> {
     kernel: K,
-    config: &'a SolverConfig,
+    config: &'a SolverConfig<V>,
     isa: Isa,
 }
 
-impl<K: Kernel> WithTerms for WithKernelAndTerms<'_, K> {
-    type Output = Box<dyn Scheme>;
-    fn apply<M: MomentumTerm, D: DensityTerm>(self, viscosity: M, diffusion: D) -> Box<dyn Scheme> {
+impl<K: Kernel, V: Vector> WithTerms for WithKernelAndTerms<'_, K, V> {
+    type Output = Box<dyn Scheme<V>>;
+    fn apply<M: MomentumTerm, D: DensityTerm>(
+        self,
+        viscosity: M,
+        diffusion: D,
+    ) -> Box<dyn Scheme<V>> {
         // With air particles both phases take the two-phase pressure form.
         if self.config.effects.air.is_some() {
             self.fused(TwoPhase, viscosity, diffusion)
@@ -160,13 +166,13 @@ impl<K: Kernel> WithTerms for WithKernelAndTerms<'_, K> {
     }
 }
 
-impl<K: Kernel> WithKernelAndTerms<'_, K> {
+impl<K: Kernel, V: Vector> WithKernelAndTerms<'_, K, V> {
     fn fused<F: PressureForm, M: MomentumTerm, D: DensityTerm>(
         self,
         form: F,
         viscosity: M,
         diffusion: D,
-    ) -> Box<dyn Scheme> {
+    ) -> Box<dyn Scheme<V>> {
         let h = self.config.h;
         let eos = self.config.eos;
         let isa = self.isa;
@@ -202,12 +208,12 @@ impl<K: Kernel> WithKernelAndTerms<'_, K> {
 
 /// The loops specialised for one combination of effects. Each pass computes, in one sweep over a
 /// particle's neighbours, everything its declared effects need.
-struct Fused<K, V, VW, D, F> {
+struct Fused<K, Vis, VisW, D, F> {
     kernel: K,
     support2: f64,
     eos: Tait,
-    viscosity: V,
-    wall_viscosity: VW,
+    viscosity: Vis,
+    wall_viscosity: VisW,
     diffusion: D,
     /// The background pressure p_b both phases add to p (0 for water alone).
     background: f64,
@@ -217,15 +223,22 @@ struct Fused<K, V, VW, D, F> {
     isa: Isa,
 }
 
-impl<K, V, VW, D, F> Scheme for Fused<K, V, VW, D, F>
+impl<V, K, Vis, VisW, D, F> Scheme<V> for Fused<K, Vis, VisW, D, F>
 where
+    V: Vector,
     K: Kernel,
-    V: MomentumTerm,
-    VW: MomentumTerm,
+    Vis: MomentumTerm,
+    VisW: MomentumTerm,
     D: DensityTerm,
     F: PressureForm,
 {
-    fn pressures(&self, body: DVec2, nb: &Neighbourhood, fluid: &mut Fluid, walls: &mut Walls) {
+    fn pressures(
+        &self,
+        body: V,
+        nb: &Neighbourhood<V>,
+        fluid: &mut Fluid<V>,
+        walls: &mut Walls<V>,
+    ) {
         let (eos, pb) = (self.eos, self.background);
         // p + 0 is p, bit for bit (p is never −0): water alone computes what it always did.
         fluid
@@ -233,7 +246,7 @@ where
             .par_iter_mut()
             .zip(fluid.rho.par_iter())
             .for_each(|(p_term, &rho)| *p_term = F::carried(eos.pressure(rho) + pb, rho));
-        walls::extrapolate::<K, F>(
+        walls::extrapolate::<V, K, F>(
             &self.kernel,
             self.support2,
             &eos,
@@ -247,11 +260,11 @@ where
 
     fn accelerations(
         &self,
-        body: DVec2,
-        nb: &Neighbourhood,
-        fluid: &Fluid,
-        walls: &Walls,
-        acc: &mut [DVec2],
+        body: V,
+        nb: &Neighbourhood<V>,
+        fluid: &Fluid<V>,
+        walls: &Walls<V>,
+        acc: &mut [V],
     ) {
         let inputs = Inputs { body, fluid, walls };
         run_pass(
@@ -265,10 +278,10 @@ where
 
     fn density_rate(
         &self,
-        body: DVec2,
-        nb: &Neighbourhood,
-        fluid: &Fluid,
-        walls: &Walls,
+        body: V,
+        nb: &Neighbourhood<V>,
+        fluid: &Fluid<V>,
+        walls: &Walls<V>,
         work: &mut [DensitySums],
         drho: &mut [f64],
     ) {
@@ -285,15 +298,15 @@ where
 
     fn wall_loads(
         &self,
-        nb: &Neighbourhood,
-        fluid: &Fluid,
-        walls: &Walls,
+        nb: &Neighbourhood<V>,
+        fluid: &Fluid<V>,
+        walls: &Walls<V>,
         from: usize,
-        out: &mut [WallLoad],
+        out: &mut [WallLoad<V>],
     ) {
         let m = fluid.mass;
         nb.wall_lists.par_map(out, |w, near_fluid, _| {
-            let mut load = WallLoad::default();
+            let mut load = WallLoad::<V>::default();
             if w < from {
                 return load;
             }
@@ -314,8 +327,8 @@ where
                     let grad_factor = self.kernel.wall_grad_factor(r2.sqrt());
                     let grad = r * grad_factor;
                     let (p_term_f, rho_f) = (wall_side_p_term(fluid.p_term[f]), fluid.rho[f]);
-                    load.pressure += m * F::pair(m_w, p_term_f, p_term_w, rho_f, rho_w, grad);
-                    load.viscous -= m * self.wall_viscosity.acc(&Pair {
+                    load.pressure += F::pair(m_w, p_term_f, p_term_w, rho_f, rho_w, grad) * m;
+                    load.viscous -= self.wall_viscosity.acc(&Pair {
                         r,
                         r2,
                         grad,
@@ -324,7 +337,7 @@ where
                         rho_i: rho_f,
                         rho_j: rho_w,
                         mass_j: m_w,
-                    });
+                    }) * m;
                 }
             });
             load
@@ -344,10 +357,10 @@ fn wall_side_p_term(p_term: f64) -> f64 {
 }
 
 /// What both passes read besides the neighbour lists.
-struct Inputs<'a> {
-    body: DVec2,
-    fluid: &'a Fluid,
-    walls: &'a Walls,
+struct Inputs<'a, V: Vector> {
+    body: V,
+    fluid: &'a Fluid<V>,
+    walls: &'a Walls<V>,
 }
 
 /// Where a block's terms go: its own particles' sums followed by those of the next block, which
@@ -369,10 +382,10 @@ impl<T> Sums<'_, T> {
 /// lower index, which adds the pair's term to both sums); the dispatch below compiles it for the
 /// chosen instruction set. The inputs travel as separate arguments so that the compiler knows
 /// they do not alias the scratch buffers the loops write.
-trait Pass: Sync {
+trait Pass<V: Vector>: Sync {
     type Out: Send + Sync + Copy;
     /// What a sum starts from.
-    fn init(&self, body: DVec2) -> Self::Out;
+    fn init(&self, body: V) -> Self::Out;
     #[allow(clippy::too_many_arguments)]
     fn particle(
         &self,
@@ -380,9 +393,9 @@ trait Pass: Sync {
         i: usize,
         near_fluid: Near<'_>,
         near_walls: Near<'_>,
-        body: DVec2,
-        fluid: &Fluid,
-        walls: &Walls,
+        body: V,
+        fluid: &Fluid<V>,
+        walls: &Walls<V>,
         sums: &mut Sums<'_, Self::Out>,
     );
 }
@@ -392,11 +405,17 @@ struct Accelerations<'a, S>(&'a S);
 /// dρ/dt, with the walls moving as `M` says.
 struct DensityRates<'a, S, M>(&'a S, M);
 
-impl<K: Kernel, V: MomentumTerm, VW: MomentumTerm, D: DensityTerm, F: PressureForm> Pass
-    for Accelerations<'_, Fused<K, V, VW, D, F>>
+impl<V, K, Vis, VisW, D, F> Pass<V> for Accelerations<'_, Fused<K, Vis, VisW, D, F>>
+where
+    V: Vector,
+    K: Kernel,
+    Vis: MomentumTerm,
+    VisW: MomentumTerm,
+    D: DensityTerm,
+    F: PressureForm,
 {
-    type Out = DVec2;
-    fn init(&self, body: DVec2) -> DVec2 {
+    type Out = V;
+    fn init(&self, body: V) -> V {
         body
     }
     #[inline(always)]
@@ -406,27 +425,28 @@ impl<K: Kernel, V: MomentumTerm, VW: MomentumTerm, D: DensityTerm, F: PressureFo
         i: usize,
         near_fluid: Near<'_>,
         near_walls: Near<'_>,
-        _: DVec2,
-        fluid: &Fluid,
-        walls: &Walls,
-        sums: &mut Sums<'_, DVec2>,
+        _: V,
+        fluid: &Fluid<V>,
+        walls: &Walls<V>,
+        sums: &mut Sums<'_, V>,
     ) {
         self.0
             .acceleration(run, i, near_fluid, near_walls, fluid, walls, sums)
     }
 }
 
-impl<K, V, VW, D, F, M> Pass for DensityRates<'_, Fused<K, V, VW, D, F>, M>
+impl<V, K, Vis, VisW, D, F, M> Pass<V> for DensityRates<'_, Fused<K, Vis, VisW, D, F>, M>
 where
+    V: Vector,
     K: Kernel,
-    V: MomentumTerm,
-    VW: MomentumTerm,
+    Vis: MomentumTerm,
+    VisW: MomentumTerm,
     D: DensityTerm,
     F: PressureForm,
-    M: WallKinematics,
+    M: WallKinematics<V>,
 {
     type Out = DensitySums;
-    fn init(&self, _: DVec2) -> DensitySums {
+    fn init(&self, _: V) -> DensitySums {
         DensitySums::default()
     }
     #[inline(always)]
@@ -436,9 +456,9 @@ where
         i: usize,
         near_fluid: Near<'_>,
         near_walls: Near<'_>,
-        body: DVec2,
-        fluid: &Fluid,
-        walls: &Walls,
+        body: V,
+        fluid: &Fluid<V>,
+        walls: &Walls<V>,
         sums: &mut Sums<'_, DensitySums>,
     ) {
         self.0.density_change(
@@ -449,12 +469,12 @@ where
 
 /// Runs `pass` for every fluid particle into `out`, compiled for `isa`. The choice is made once
 /// per pass, outside the per-block closure: deciding per particle made the force pass 5% slower.
-fn run_pass<P: Pass>(
+fn run_pass<V: Vector, P: Pass<V>>(
     isa: Isa,
     lists: &NeighbourLists,
     out: &mut [P::Out],
     pass: &P,
-    inputs: &Inputs<'_>,
+    inputs: &Inputs<'_, V>,
 ) {
     let Inputs { body, fluid, walls } = *inputs;
     let init = pass.init(body);
@@ -475,14 +495,14 @@ fn run_pass<P: Pass>(
 /// [`Pass::particle`] for each particle of a block.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn block_of<P: Pass>(
+fn block_of<V: Vector, P: Pass<V>>(
     pass: &P,
     run: &mut Run,
     block: BlockLists<'_>,
     sums: &mut [P::Out],
-    body: DVec2,
-    fluid: &Fluid,
-    walls: &Walls,
+    body: V,
+    fluid: &Fluid<V>,
+    walls: &Walls<V>,
 ) {
     let mut sums = Sums {
         all: sums,
@@ -501,23 +521,23 @@ fn block_of<P: Pass>(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[allow(clippy::too_many_arguments)]
-fn block_avx2<P: Pass>(
+fn block_avx2<V: Vector, P: Pass<V>>(
     pass: &P,
     run: &mut Run,
     block: BlockLists<'_>,
     sums: &mut [P::Out],
-    body: DVec2,
-    fluid: &Fluid,
-    walls: &Walls,
+    body: V,
+    fluid: &Fluid<V>,
+    walls: &Walls<V>,
 ) {
     block_of(pass, run, block, sums, body, fluid, walls)
 }
 
-impl<K, V, VW, D, F> Fused<K, V, VW, D, F>
+impl<K, Vis, VisW, D, F> Fused<K, Vis, VisW, D, F>
 where
     K: Kernel,
-    V: MomentumTerm,
-    VW: MomentumTerm,
+    Vis: MomentumTerm,
+    VisW: MomentumTerm,
     D: DensityTerm,
     F: PressureForm,
 {
@@ -525,15 +545,15 @@ where
     /// their extrapolated pressure (Adami et al. 2012) and, if no-slip, their ghost velocity.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)] // the loop's inputs, kept apart for the hot path
-    fn acceleration(
+    fn acceleration<V: Vector>(
         &self,
         buf: &mut Run,
         i: usize,
         near_fluid: Near<'_>,
         near_walls: Near<'_>,
-        fluid: &Fluid,
-        walls: &Walls,
-        sums: &mut Sums<'_, DVec2>,
+        fluid: &Fluid<V>,
+        walls: &Walls<V>,
+        sums: &mut Sums<'_, V>,
     ) {
         let xi = fluid.pos[i];
         let vi = fluid.vel[i];
@@ -541,7 +561,7 @@ where
         let p_term_i = fluid.p_term[i];
         let p_term_i_wall = wall_side_p_term(p_term_i);
         let m = fluid.mass;
-        let mut acc = DVec2::ZERO;
+        let mut acc = V::ZERO;
         // Gather a run of neighbours, compute every pair's term in lockstep (no branch, so the
         // compiler vectorises it: pairs beyond the support get a zero kernel gradient and add
         // exact zeros), then sum in list order, so that the result does not depend on how the
@@ -552,6 +572,7 @@ where
             indices,
             terms_x,
             terms_y,
+            terms_z,
             ..
         } = buf;
         let mut start = 0;
@@ -562,20 +583,31 @@ where
             g.gather(&indices[..n], xi, vi, fluid);
             g.gather_pressure(&indices[..n], fluid);
             let lanes = g.pad(n, rho_i);
-            // x and y in separate arrays: an array of DVec2 (interleaved stores) keeps LLVM from
-            // vectorising this loop, and it then branches on the kernel's piece for every pair.
-            for (k, (tx, ty)) in terms_x[..lanes]
+            // x, y (and z) in separate arrays: an array of vectors (interleaved stores) keeps
+            // LLVM from vectorising this loop, and it then branches on the kernel's piece for
+            // every pair. In the plane the z array is neither written nor read.
+            for (k, ((tx, ty), tz)) in terms_x[..lanes]
                 .iter_mut()
                 .zip(&mut terms_y[..lanes])
+                .zip(&mut terms_z[..lanes])
                 .enumerate()
             {
-                let pair = g.pair(k, &self.kernel, rho_i, m);
+                let pair = g.pair::<V, K>(k, &self.kernel, rho_i, m);
                 let t = self.viscosity.acc(&pair)
                     - F::pair(m, p_term_i, g.p_term[k], rho_i, pair.rho_j, pair.grad);
-                (*tx, *ty) = (t.x, t.y);
+                let [x, y, z] = t.to_array3();
+                (*tx, *ty) = (x, y);
+                if V::DIM == 3 {
+                    *tz = z;
+                }
             }
-            for ((tx, ty), &j) in terms_x[..n].iter().zip(&terms_y[..n]).zip(&indices[..n]) {
-                let t = DVec2::new(*tx, *ty);
+            for (((tx, ty), tz), &j) in terms_x[..n]
+                .iter()
+                .zip(&terms_y[..n])
+                .zip(&terms_z[..n])
+                .zip(&indices[..n])
+            {
+                let t = V::from_array3([*tx, *ty, *tz]);
                 acc += t;
                 *sums.of(j) -= t;
             }
@@ -619,15 +651,15 @@ where
     )]
     #[inline(always)]
     #[allow(clippy::too_many_arguments)] // the loop's inputs, kept apart for the hot path
-    fn density_change<M: WallKinematics>(
+    fn density_change<V: Vector, M: WallKinematics<V>>(
         &self,
         buf: &mut Run,
         i: usize,
         near_fluid: Near<'_>,
         near_walls: Near<'_>,
-        body: DVec2,
-        fluid: &Fluid,
-        walls: &Walls,
+        body: V,
+        fluid: &Fluid<V>,
+        walls: &Walls<V>,
         kin: M,
         sums: &mut Sums<'_, DensitySums>,
     ) {
@@ -649,6 +681,7 @@ where
             terms_x: term_i,
             terms_y: term_j,
             terms_r: term_r,
+            ..
         } = buf;
         let mut start = 0;
         while start < near_fluid.len() {
@@ -663,7 +696,7 @@ where
                 .zip(&mut term_r[..lanes])
                 .enumerate()
             {
-                let pair = g.pair(k, &self.kernel, rho_i, m);
+                let pair = g.pair::<V, K>(k, &self.kernel, rho_i, m);
                 let continuity = m * pair.v_ij.dot(pair.grad);
                 let (di, dj) = self.diffusion.drho(&pair, body);
                 (*ti, *tj) = (continuity + di, continuity + dj);
@@ -769,15 +802,19 @@ struct Run {
     indices: [usize; CHUNK],
     terms_x: [f64; CHUNK],
     terms_y: [f64; CHUNK],
+    terms_z: [f64; CHUNK],
     terms_r: [f64; CHUNK],
 }
 
-/// A run of fluid neighbours of particle i, laid out for lockstep arithmetic: r_ij, v_ij, ρ_j, p_j/ρ_j².
+/// A run of fluid neighbours of particle i, laid out for lockstep arithmetic: r_ij, v_ij, ρ_j,
+/// p_j/ρ_j² (z only in space).
 struct Gathered {
     rx: [f64; CHUNK],
     ry: [f64; CHUNK],
+    rz: [f64; CHUNK],
     vx: [f64; CHUNK],
     vy: [f64; CHUNK],
+    vz: [f64; CHUNK],
     rho: [f64; CHUNK],
     p_term: [f64; CHUNK],
 }
@@ -788,8 +825,10 @@ impl Default for Gathered {
         Self {
             rx: [0.0; CHUNK],
             ry: [0.0; CHUNK],
+            rz: [0.0; CHUNK],
             vx: [0.0; CHUNK],
             vy: [0.0; CHUNK],
+            vz: [0.0; CHUNK],
             rho: [0.0; CHUNK],
             p_term: [0.0; CHUNK],
         }
@@ -798,22 +837,26 @@ impl Default for Gathered {
 
 impl Gathered {
     #[inline(always)]
-    fn gather(&mut self, run: &[usize], xi: DVec2, vi: DVec2, fluid: &Fluid) {
+    fn gather<V: Vector>(&mut self, run: &[usize], xi: V, vi: V, fluid: &Fluid<V>) {
         for (k, &j) in run.iter().enumerate() {
-            let r = xi - fluid.pos[j];
-            let v = vi - fluid.vel[j];
-            self.rx[k] = r.x;
-            self.ry[k] = r.y;
-            self.vx[k] = v.x;
-            self.vy[k] = v.y;
+            let [rx, ry, rz] = (xi - fluid.pos[j]).to_array3();
+            let [vx, vy, vz] = (vi - fluid.vel[j]).to_array3();
+            self.rx[k] = rx;
+            self.ry[k] = ry;
+            self.vx[k] = vx;
+            self.vy[k] = vy;
+            if V::DIM == 3 {
+                self.rz[k] = rz;
+                self.vz[k] = vz;
+            }
             self.rho[k] = fluid.rho[j];
         }
     }
 
     /// The k-th gathered neighbour as a [`Pair`] of fluid particles of mass `mass_j`.
     #[inline(always)]
-    fn pair<K: Kernel>(&self, k: usize, kernel: &K, rho_i: f64, mass_j: f64) -> Pair {
-        let r = DVec2::new(self.rx[k], self.ry[k]);
+    fn pair<V: Vector, K: Kernel>(&self, k: usize, kernel: &K, rho_i: f64, mass_j: f64) -> Pair<V> {
+        let r = V::from_array3([self.rx[k], self.ry[k], self.rz[k]]);
         let r2 = r.length_squared();
         let grad_factor = kernel.grad_factor(r2.sqrt());
         Pair {
@@ -821,7 +864,7 @@ impl Gathered {
             r2,
             grad: r * grad_factor,
             grad_factor,
-            v_ij: DVec2::new(self.vx[k], self.vy[k]),
+            v_ij: V::from_array3([self.vx[k], self.vy[k], self.vz[k]]),
             rho_i,
             rho_j: self.rho[k],
             mass_j,
@@ -840,8 +883,10 @@ impl Gathered {
         for k in n..lanes {
             self.rx[k] = FAR;
             self.ry[k] = 0.0;
+            self.rz[k] = 0.0;
             self.vx[k] = 0.0;
             self.vy[k] = 0.0;
+            self.vz[k] = 0.0;
             self.rho[k] = rho;
             self.p_term[k] = 0.0;
         }
@@ -850,7 +895,7 @@ impl Gathered {
 
     /// p_j/ρ_j² too, for the momentum equation (the continuity equation does not need it).
     #[inline(always)]
-    fn gather_pressure(&mut self, run: &[usize], fluid: &Fluid) {
+    fn gather_pressure<V: Vector>(&mut self, run: &[usize], fluid: &Fluid<V>) {
         for (k, &j) in run.iter().enumerate() {
             self.p_term[k] = fluid.p_term[j];
         }

@@ -98,6 +98,7 @@ impl Shifting {
         self.near_surface.resize(n, false);
         step.kernel.with(
             step.h,
+            2,
             Gather {
                 step,
                 nb,

@@ -9,56 +9,57 @@ use super::effects::pressure::PressureForm;
 use super::kernel::Kernel;
 use super::neighbours::Neighbourhood;
 use super::particles::{Fluid, WallState, Walls};
+use super::space::Vector;
 use glam::DVec2;
 
 /// How the wall particles move, as the boundary condition needs it: at rest in the tank frame
 /// (the tank's own acceleration is part of the body force), or with prescribed velocities and
 /// accelerations. Each evaluation is compiled for one of the two, so that walls at rest cost
 /// nothing of the moving ones.
-pub trait WallKinematics: Copy + Sync {
+pub trait WallKinematics<V: Vector>: Copy + Sync {
     /// The body force the wall feels relative to the fluid, g − a_w (Adami eq. 27).
-    fn body_force(self, w: usize, body: DVec2) -> DVec2;
+    fn body_force(self, w: usize, body: V) -> V;
     /// The no-slip ghost velocity 2 v_w − ṽ_f from the fluid's smoothed velocity (Adami eq. 22).
-    fn ghost(self, w: usize, fluid_mean: DVec2) -> DVec2;
+    fn ghost(self, w: usize, fluid_mean: V) -> V;
     /// v_i − v_w, the velocity of fluid particle i relative to the wall particle.
-    fn relative(self, w: usize, vi: DVec2) -> DVec2;
+    fn relative(self, w: usize, vi: V) -> V;
     /// The wall particle's own velocity.
-    fn velocity(self, w: usize) -> DVec2;
+    fn velocity(self, w: usize) -> V;
 }
 
 /// Walls at rest (v_w = a_w = 0).
 #[derive(Clone, Copy)]
 pub struct AtRest;
 
-impl WallKinematics for AtRest {
+impl<V: Vector> WallKinematics<V> for AtRest {
     #[inline(always)]
-    fn body_force(self, _: usize, body: DVec2) -> DVec2 {
+    fn body_force(self, _: usize, body: V) -> V {
         body
     }
     #[inline(always)]
-    fn ghost(self, _: usize, fluid_mean: DVec2) -> DVec2 {
+    fn ghost(self, _: usize, fluid_mean: V) -> V {
         -fluid_mean
     }
     #[inline(always)]
-    fn relative(self, _: usize, vi: DVec2) -> DVec2 {
+    fn relative(self, _: usize, vi: V) -> V {
         vi
     }
     #[inline(always)]
-    fn velocity(self, _: usize) -> DVec2 {
-        DVec2::ZERO
+    fn velocity(self, _: usize) -> V {
+        V::ZERO
     }
 }
 
 /// Walls with a velocity and an acceleration each (those of fixed walls are zero).
 #[derive(Clone, Copy)]
-pub struct Moving<'a> {
-    pub vel: &'a [DVec2],
-    pub acc: &'a [DVec2],
+pub struct Moving<'a, V: Vector = DVec2> {
+    pub vel: &'a [V],
+    pub acc: &'a [V],
 }
 
-impl<'a> Moving<'a> {
+impl<'a, V: Vector> Moving<'a, V> {
     /// The walls' kinematics, if any body moves (None: every wall is at rest).
-    pub fn of(bodies: &'a Bodies) -> Option<Self> {
+    pub fn of(bodies: &'a Bodies<V>) -> Option<Self> {
         (!bodies.vel.is_empty()).then_some(Moving {
             vel: &bodies.vel,
             acc: &bodies.acc,
@@ -66,21 +67,21 @@ impl<'a> Moving<'a> {
     }
 }
 
-impl WallKinematics for Moving<'_> {
+impl<V: Vector> WallKinematics<V> for Moving<'_, V> {
     #[inline(always)]
-    fn body_force(self, w: usize, body: DVec2) -> DVec2 {
+    fn body_force(self, w: usize, body: V) -> V {
         body - self.acc[w]
     }
     #[inline(always)]
-    fn ghost(self, w: usize, fluid_mean: DVec2) -> DVec2 {
-        2.0 * self.vel[w] - fluid_mean
+    fn ghost(self, w: usize, fluid_mean: V) -> V {
+        self.vel[w] * 2.0 - fluid_mean
     }
     #[inline(always)]
-    fn relative(self, w: usize, vi: DVec2) -> DVec2 {
+    fn relative(self, w: usize, vi: V) -> V {
         vi - self.vel[w]
     }
     #[inline(always)]
-    fn velocity(self, w: usize) -> DVec2 {
+    fn velocity(self, w: usize) -> V {
         self.vel[w]
     }
 }
@@ -91,48 +92,48 @@ impl WallKinematics for Moving<'_> {
 /// Negative wall pressure is clipped to zero: a wall must not pull fluid towards itself. The
 /// momentum equation reads p_w + `background` (the two-phase background pressure, else 0).
 #[allow(clippy::too_many_arguments)]
-pub fn extrapolate<K: Kernel, F: PressureForm>(
+pub fn extrapolate<V: Vector, K: Kernel, F: PressureForm>(
     kernel: &K,
     support2: f64,
     eos: &Tait,
     background: f64,
-    body: DVec2,
-    nb: &Neighbourhood,
-    fluid: &Fluid,
-    walls: &mut Walls,
+    body: V,
+    nb: &Neighbourhood<V>,
+    fluid: &Fluid<V>,
+    walls: &mut Walls<V>,
 ) {
     let Walls {
         pos, state, bodies, ..
     } = walls;
     match Moving::of(bodies) {
-        None => extrapolate_with::<K, F, _>(
+        None => extrapolate_with::<V, K, F, _>(
             kernel, support2, eos, background, body, nb, fluid, pos, state, AtRest,
         ),
-        Some(kin) => extrapolate_with::<K, F, _>(
+        Some(kin) => extrapolate_with::<V, K, F, _>(
             kernel, support2, eos, background, body, nb, fluid, pos, state, kin,
         ),
     }
 }
 
 #[allow(clippy::too_many_arguments)]
-fn extrapolate_with<K: Kernel, F: PressureForm, M: WallKinematics>(
+fn extrapolate_with<V: Vector, K: Kernel, F: PressureForm, M: WallKinematics<V>>(
     kernel: &K,
     support2: f64,
     eos: &Tait,
     background: f64,
-    body: DVec2,
-    nb: &Neighbourhood,
-    fluid: &Fluid,
-    pos: &[DVec2],
-    state: &mut [WallState],
+    body: V,
+    nb: &Neighbourhood<V>,
+    fluid: &Fluid<V>,
+    pos: &[V],
+    state: &mut [WallState<V>],
     kin: M,
 ) {
     nb.wall_lists.par_map(state, |w, near_fluid, _| {
         let xw = pos[w];
         let mut sum_w = 0.0;
         let mut sum_pw = 0.0;
-        let mut sum_rho_r = DVec2::ZERO;
-        let mut sum_v = DVec2::ZERO;
+        let mut sum_rho_r = V::ZERO;
+        let mut sum_v = V::ZERO;
         near_fluid.for_each(|f| {
             let r = xw - fluid.pos[f];
             let r2 = r.length_squared();
@@ -141,7 +142,7 @@ fn extrapolate_with<K: Kernel, F: PressureForm, M: WallKinematics>(
                 sum_w += w;
                 // The pressure the equation of state gave the force pass, recomputed.
                 sum_pw += eos.pressure(fluid.rho[f]) * w;
-                sum_rho_r += fluid.rho[f] * w * r;
+                sum_rho_r += r * (fluid.rho[f] * w);
                 sum_v += fluid.vel[f] * w;
             }
         });

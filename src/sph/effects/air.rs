@@ -15,6 +15,7 @@ use crate::sph::neighbours::{
     permute_pair,
 };
 use crate::sph::particles::{Exit, Fluid, ParticleArrays, ParticleArraysView, Rates, Walls};
+use crate::sph::space::Vector;
 use glam::DVec2;
 use rayon::prelude::*;
 use serde::Deserialize;
@@ -159,11 +160,11 @@ impl Gas {
 
 /// The air particles and everything the second phase adds to a step: their own neighbour search,
 /// the lists that join them to the water, the walls' pressure as the air sees it.
-pub struct AirPhase {
+pub struct AirPhase<V: Vector = DVec2> {
     pub params: Air,
     /// The air particles (mass ρ_a dx² each).
-    pub gas: Fluid,
-    rates: Rates,
+    pub gas: Fluid<V>,
+    rates: Rates<V>,
     gas_eos: Gas,
     water_eos: Tait,
     /// p_b [Pa].
@@ -175,7 +176,7 @@ pub struct AirPhase {
     viscosity: Option<Monaghan>,
     diffusion: Option<DeltaSph>,
     /// The air's own grid: its sort, the walls by cell, the walls' lists of air.
-    nb: Neighbourhood,
+    nb: Neighbourhood<V>,
     /// Per air particle: air, then walls, within the list radius.
     near: NeighbourLists,
     /// Per air particle: water within the list radius.
@@ -192,9 +193,9 @@ pub struct AirPhase {
     volume: Vec<f64>,
     water_volume: Vec<f64>,
     /// What the air adds to the water's dv/dt and dρ/dt.
-    water_acc: Vec<DVec2>,
+    water_acc: Vec<V>,
     water_drho: Vec<f64>,
-    scratch: Vec<DVec2>,
+    scratch: Vec<V>,
     /// max |ρ/ρ_a − 1| over the run.
     pub max_density_error: f64,
     /// The largest |v| of the air now.
@@ -204,22 +205,22 @@ pub struct AirPhase {
 
 /// The air particles' changing state, for a checkpoint (their arrays in their current order).
 #[derive(Clone, Debug, PartialEq)]
-pub struct AirPhaseState {
-    pub gas: ParticleArrays,
-    pub neighbours: NeighbourState,
+pub struct AirPhaseState<V: Vector = DVec2> {
+    pub gas: ParticleArrays<V>,
+    pub neighbours: NeighbourState<V>,
     pub max_density_error: f64,
 }
 
 /// [`AirPhaseState`] borrowed, for writing a checkpoint without a copy.
 #[derive(Clone, Copy, Debug)]
-pub struct AirPhaseView<'a> {
-    pub gas: ParticleArraysView<'a>,
-    pub neighbours: NeighbourView<'a>,
+pub struct AirPhaseView<'a, V: Vector = DVec2> {
+    pub gas: ParticleArraysView<'a, V>,
+    pub neighbours: NeighbourView<'a, V>,
     pub max_density_error: f64,
 }
 
-impl AirPhaseView<'_> {
-    pub fn to_state(&self) -> AirPhaseState {
+impl<V: Vector> AirPhaseView<'_, V> {
+    pub fn to_state(&self) -> AirPhaseState<V> {
         AirPhaseState {
             gas: self.gas.to_owned(),
             neighbours: self.neighbours.to_state(),
@@ -228,8 +229,8 @@ impl AirPhaseView<'_> {
     }
 }
 
-impl AirPhaseState {
-    pub fn view(&self) -> AirPhaseView<'_> {
+impl<V: Vector> AirPhaseState<V> {
+    pub fn view(&self) -> AirPhaseView<'_, V> {
         AirPhaseView {
             gas: self.gas.view(),
             neighbours: self.neighbours.view(),
@@ -251,8 +252,8 @@ pub struct AirSetup<'a> {
     pub background: f64,
 }
 
-impl AirPhase {
-    pub fn new(gas: Fluid, s: AirSetup<'_>) -> Self {
+impl<V: Vector> AirPhase<V> {
+    pub fn new(gas: Fluid<V>, s: AirSetup<'_>) -> Self {
         // The air keeps its P in `pressure`, not in the water's p/ρ² (its `p_term` stays empty).
         let n = gas.len();
         let gas_eos = s.params.gas();
@@ -266,7 +267,7 @@ impl AirPhase {
         Self {
             params: s.params.clone(),
             rates: Rates {
-                acc: vec![DVec2::ZERO; n],
+                acc: vec![V::ZERO; n],
                 drho: vec![0.0; n],
             },
             gas,
@@ -302,7 +303,7 @@ impl AirPhase {
 
     /// Whether the lists may miss a pair: within the air, or between air and water (their
     /// displacements add).
-    pub fn is_stale(&self, water: &Neighbourhood) -> bool {
+    pub fn is_stale(&self, water: &Neighbourhood<V>) -> bool {
         let limit = self.nb.skin() * (1.0 - 1e-4);
         let joint = self.nb.longest_move() + water.longest_move();
         self.nb.is_stale() || joint > limit
@@ -310,7 +311,7 @@ impl AirPhase {
 
     /// Sorts the air by cell and rebuilds its lists and those that join it to the water, whose
     /// lists `water` has just rebuilt.
-    pub fn rebuild(&mut self, water: &Fluid, water_nb: &Neighbourhood, walls: &Walls) {
+    pub fn rebuild(&mut self, water: &Fluid<V>, water_nb: &Neighbourhood<V>, walls: &Walls<V>) {
         let f = &mut self.gas;
         let order = self.nb.sort(&f.pos);
         let s = &mut self.scratch;
@@ -324,7 +325,7 @@ impl AirPhase {
     }
 
     /// The state as it is, borrowed.
-    pub fn view(&self) -> AirPhaseView<'_> {
+    pub fn view(&self) -> AirPhaseView<'_, V> {
         AirPhaseView {
             gas: ParticleArraysView::of(&self.gas, &self.rates),
             neighbours: self.nb.view(),
@@ -337,10 +338,10 @@ impl AirPhase {
     /// neighbour search `water_nb` has just been restored.
     pub fn restore(
         &mut self,
-        s: AirPhaseState,
-        water: &Fluid,
-        water_nb: &Neighbourhood,
-        walls: &Walls,
+        s: AirPhaseState<V>,
+        water: &Fluid<V>,
+        water_nb: &Neighbourhood<V>,
+        walls: &Walls<V>,
     ) -> Result<(), String> {
         let n = self.gas.len();
         if s.gas.len() != n || !s.gas.consistent() {
@@ -359,14 +360,14 @@ impl AirPhase {
     /// The air's lists of air, walls and water, and the water's lists of air, from the grids as
     /// they are (every pair within the support is found in the cells around a particle until
     /// the next rebuild).
-    fn join(&mut self, water: &Fluid, water_nb: &Neighbourhood, walls: &Walls) {
+    fn join(&mut self, water: &Fluid<V>, water_nb: &Neighbourhood<V>, walls: &Walls<V>) {
         let r2 = self.nb.list_radius().powi(2);
         let (gas, nb) = (&self.gas.pos, &self.nb);
         let mut firsts = Vec::new();
         NeighbourLists::uniform_blocks(gas.len(), &mut firsts);
         // Gathered from the grids' cells (a superset) and kept in ascending order, so that
         // every sum below runs in an order fixed by the particles' order alone.
-        let near_in = |x: DVec2, set: &[DVec2], skip: Option<usize>, out: &mut Vec<u32>, j: usize| {
+        let near_in = |x: V, set: &[V], skip: Option<usize>, out: &mut Vec<u32>, j: usize| {
             if Some(j) != skip && (x - set[j]).length_squared() < r2 {
                 out.push(j as u32);
             }
@@ -461,7 +462,7 @@ impl AirPhase {
     /// P = p + p_b of both phases, and the walls' pressure as the air sees it: Adami et al.'s
     /// extrapolation (2012, eq. 27) from the air alone, so that the water's hydrostatic pressure
     /// does not leak into the air along a wall.
-    pub fn pressures(&mut self, body: DVec2, water: &Fluid, walls: &Walls) {
+    pub fn pressures(&mut self, body: V, water: &Fluid<V>, walls: &Walls<V>) {
         let (gas_eos, water_eos, pb) = (self.gas_eos, self.water_eos, self.background);
         self.pressure
             .par_iter_mut()
@@ -477,12 +478,12 @@ impl AirPhase {
         let (gas, kernel, support2) = (&self.gas, &self.kernel, self.support2);
         self.nb.wall_lists.par_map(&mut self.wall_pressure, |w, near, _| {
             let xw = walls.pos[w];
-            let (mut sum_w, mut sum_p, mut sum_rho_r) = (0.0, 0.0, DVec2::ZERO);
+            let (mut sum_w, mut sum_p, mut sum_rho_r) = (0.0, 0.0, V::ZERO);
             near.for_each_within(xw, &gas.pos, support2, |a, r, r2| {
                 let wk = kernel.w(r2.sqrt());
                 sum_w += wk;
                 sum_p += gas_eos.pressure(gas.rho[a]) * wk;
-                sum_rho_r += gas.rho[a] * wk * r;
+                sum_rho_r += r * (gas.rho[a] * wk);
             });
             if sum_w > 0.0 {
                 ((sum_p + body.dot(sum_rho_r)) / sum_w + pb).max(0.0)
@@ -493,7 +494,7 @@ impl AirPhase {
     }
 
     /// V = m/ρ of every air and water particle.
-    fn measure_volumes(&mut self, water: &Fluid) {
+    fn measure_volumes(&mut self, water: &Fluid<V>) {
         let (m_gas, m_water) = (self.gas.mass, water.mass);
         self.volume
             .par_iter_mut()
@@ -508,7 +509,7 @@ impl AirPhase {
 
     /// dv/dt of the air (body force, both phases' pressure, walls, the air's own viscosity), and
     /// what the air adds to the water's: −Σ_a V_a (P_i + P_a)/ρ_i ∇_i W_ia.
-    pub fn accelerations(&mut self, body: DVec2, water: &Fluid, walls: &Walls, acc: &mut [DVec2]) {
+    pub fn accelerations(&mut self, body: V, water: &Fluid<V>, walls: &Walls<V>, acc: &mut [V]) {
         // One loop per kernel: a kernel chosen per pair costs a fifth of the loop.
         match self.kernel {
             AnyKernel::CubicSpline(k) => self.accelerations_with(k, body, water, walls, acc),
@@ -519,10 +520,10 @@ impl AirPhase {
     fn accelerations_with<K: Kernel>(
         &mut self,
         kernel: K,
-        body: DVec2,
-        water: &Fluid,
-        walls: &Walls,
-        acc: &mut [DVec2],
+        body: V,
+        water: &Fluid<V>,
+        walls: &Walls<V>,
+        acc: &mut [V],
     ) {
         let (gas, kernel, support2) = (&self.gas, &kernel, self.support2);
         let (p_gas, p_water, p_wall) = (&self.pressure, &self.water_pressure, &self.wall_pressure);
@@ -534,12 +535,12 @@ impl AirPhase {
         self.near.par_map(&mut self.rates.acc, |a, near_gas, near_walls| {
             let (xa, va, rho_a, pa) = (gas.pos[a], gas.vel[a], gas.rho[a], p_gas[a]);
             // Σ_j V_j (P_a + P_j) ∇W, divided by ρ_a once at the end.
-            let mut pressure = DVec2::ZERO;
-            let mut viscous = DVec2::ZERO;
+            let mut pressure = V::ZERO;
+            let mut viscous = V::ZERO;
             near_gas.for_each_within(xa, &gas.pos, support2, |b, r, r2| {
                 let grad_factor = kernel.grad_factor(r2.sqrt());
                 let grad = r * grad_factor;
-                pressure += v_gas[b] * (pa + p_gas[b]) * grad;
+                pressure += grad * (v_gas[b] * (pa + p_gas[b]));
                 if let Some(v) = &viscosity {
                     viscous += v.acc(&Pair {
                         r,
@@ -555,21 +556,21 @@ impl AirPhase {
             });
             near_water.of(a).0.for_each_within(xa, &water.pos, support2, |i, r, r2| {
                 let grad = r * kernel.grad_factor(r2.sqrt());
-                pressure += v_water[i] * (pa + p_water[i]) * grad;
+                pressure += grad * (v_water[i] * (pa + p_water[i]));
             });
             near_walls.for_each_within(xa, &walls.pos, support2, |w, r, r2| {
                 let grad = r * kernel.wall_grad_factor(r2.sqrt());
-                pressure += walls.mass[w] * wall_volume * (pa + p_wall[w]) * grad;
+                pressure += grad * (walls.mass[w] * wall_volume * (pa + p_wall[w]));
             });
             body + viscous - pressure / rho_a
         });
-        self.water_acc.resize(water.len(), DVec2::ZERO);
+        self.water_acc.resize(water.len(), V::ZERO);
         self.water_near.par_map(&mut self.water_acc, |i, near_gas, _| {
             let (xi, pi) = (water.pos[i], p_water[i]);
-            let mut pressure = DVec2::ZERO;
+            let mut pressure = V::ZERO;
             near_gas.for_each_within(xi, &gas.pos, support2, |a, r, r2| {
                 let grad = r * kernel.grad_factor(r2.sqrt());
-                pressure += v_gas[a] * (pi + p_gas[a]) * grad;
+                pressure += grad * (v_gas[a] * (pi + p_gas[a]));
             });
             -pressure / water.rho[i]
         });
@@ -580,7 +581,7 @@ impl AirPhase {
 
     /// dρ/dt of the air, ρ_a Σ_j V_j v_aj·∇_a W_aj over air, water and walls (at rest) plus the
     /// air's own density diffusion, and what the air adds to the water's: ρ_i Σ_a V_a v_ia·∇W.
-    pub fn density_rates(&mut self, body: DVec2, water: &Fluid, walls: &Walls, drho: &mut [f64]) {
+    pub fn density_rates(&mut self, body: V, water: &Fluid<V>, walls: &Walls<V>, drho: &mut [f64]) {
         // The particles may have been re-sorted since the force pass: volumes of this order.
         self.measure_volumes(water);
         match self.kernel {
@@ -592,9 +593,9 @@ impl AirPhase {
     fn density_rates_with<K: Kernel>(
         &mut self,
         kernel: K,
-        body: DVec2,
-        water: &Fluid,
-        walls: &Walls,
+        body: V,
+        water: &Fluid<V>,
+        walls: &Walls<V>,
         drho: &mut [f64],
     ) {
         let (gas, kernel, support2) = (&self.gas, &kernel, self.support2);
@@ -652,7 +653,7 @@ impl AirPhase {
 
     /// (Σ_a p_a V_a W, Σ_a V_a W) at x over the air particles, with p the gauge pressure: the
     /// air's part of a Shepard interpolation.
-    pub fn shepard_sums<K: Kernel>(&self, x: DVec2, kernel: &K) -> (f64, f64) {
+    pub fn shepard_sums<K: Kernel>(&self, x: V, kernel: &K) -> (f64, f64) {
         let g = &self.gas;
         let (mut p, mut v) = (0.0, 0.0);
         self.nb.for_each_fluid_near(x, |a| {

@@ -3,7 +3,7 @@
 
 use super::{Effect, EffectInfo, Invalid, MomentumEffect, MomentumTerm, Pair, TermContext};
 use super::non_negative;
-use glam::DVec2;
+use crate::sph::space::Vector;
 use serde::Deserialize;
 
 macro_rules! equation {
@@ -65,11 +65,11 @@ pub struct Monaghan {
 
 impl MomentumTerm for Monaghan {
     #[inline(always)]
-    fn acc(&self, p: &Pair) -> DVec2 {
+    fn acc<V: Vector>(&self, p: &Pair<V>) -> V {
         // Receding pairs (v·r ≥ 0) contribute an exact zero: min instead of a branch, which
         // the processor would mispredict for about half the pairs.
         let vr = p.v_ij.dot(p.r).min(0.0);
         let pi = -self.alpha_c0_h * vr / ((p.r2 + self.eps2) * 0.5 * (p.rho_i + p.rho_j));
-        -p.mass_j * pi * p.grad
+        p.grad * (-p.mass_j * pi)
     }
 }

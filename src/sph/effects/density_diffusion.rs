@@ -3,7 +3,7 @@
 
 use super::{DensityEffect, DensityTerm, Effect, EffectInfo, Invalid, Pair, TermContext};
 use super::non_negative;
-use glam::DVec2;
+use crate::sph::space::Vector;
 use serde::Deserialize;
 
 macro_rules! equation {
@@ -66,7 +66,7 @@ pub struct DeltaSph {
 
 impl DensityTerm for DeltaSph {
     #[inline(always)]
-    fn drho(&self, p: &Pair, body: DVec2) -> (f64, f64) {
+    fn drho<V: Vector>(&self, p: &Pair<V>, body: V) -> (f64, f64) {
         // ψ_ij = ρ_j − ρ_i − ρ0 g·r_ji/c0² is antisymmetric and so is r_ji·∇_i W_ij/|r_ij|² =
         // −W'/r: i's term is s/ρ_j and j's −s/ρ_i, with one division for both.
         let dynamic = p.rho_j - p.rho_i + self.rho0_over_c02 * body.dot(p.r);

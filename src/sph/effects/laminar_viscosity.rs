@@ -2,7 +2,7 @@
 
 use super::{Effect, EffectInfo, Invalid, MomentumEffect, MomentumTerm, Pair, TermContext};
 use super::non_negative;
-use glam::DVec2;
+use crate::sph::space::Vector;
 use serde::Deserialize;
 
 macro_rules! equation {
@@ -69,9 +69,9 @@ pub struct Morris {
 
 impl MomentumTerm for Morris {
     #[inline(always)]
-    fn acc(&self, p: &Pair) -> DVec2 {
+    fn acc<V: Vector>(&self, p: &Pair<V>) -> V {
         let f =
             p.mass_j * self.four_nu * p.r.dot(p.grad) / ((p.rho_i + p.rho_j) * (p.r2 + self.eps2));
-        f * p.v_ij
+        p.v_ij * f
     }
 }

@@ -27,6 +27,7 @@
 
 pub mod body_force;
 
+use super::space::Vector;
 use glam::DVec2;
 use serde::Deserialize;
 use serde::de::DeserializeOwned;
@@ -98,17 +99,17 @@ pub struct TermContext {
 
 /// What a fluid particle i sees of one neighbour j (fluid or wall) inside the kernel support.
 #[derive(Clone, Copy, Debug)]
-pub struct Pair {
+pub struct Pair<V: Vector = DVec2> {
     /// r_i − r_j
-    pub r: DVec2,
+    pub r: V,
     /// |r_i − r_j|²
     pub r2: f64,
     /// ∇_i W_ij
-    pub grad: DVec2,
+    pub grad: V,
     /// W'(r)/r: ∇_i W_ij = r · grad_factor
     pub grad_factor: f64,
     /// v_i − v_j (for a wall: its ghost velocity)
-    pub v_ij: DVec2,
+    pub v_ij: V,
     pub rho_i: f64,
     pub rho_j: f64,
     pub mass_j: f64,
@@ -118,13 +119,13 @@ pub struct Pair {
 /// antisymmetric, as momentum conservation asks: j feels the negative of what i feels, which the
 /// fluid loop uses to evaluate each pair once.
 pub trait MomentumTerm: Copy + Send + Sync + 'static {
-    fn acc(&self, pair: &Pair) -> DVec2;
+    fn acc<V: Vector>(&self, pair: &Pair<V>) -> V;
 }
 
 /// A pairwise contribution to the density rates of two fluid particles (of equal mass): (dρ_i/dt,
 /// dρ_j/dt), each pair evaluated once. `body` is the body-force acceleration of this step.
 pub trait DensityTerm: Copy + Send + Sync + 'static {
-    fn drho(&self, pair: &Pair, body: DVec2) -> (f64, f64);
+    fn drho<V: Vector>(&self, pair: &Pair<V>, body: V) -> (f64, f64);
 }
 
 /// An effect with a term in the momentum equation, summed over neighbours.
@@ -146,7 +147,7 @@ pub trait BodyEffect: Effect {
 
 /// An effect that changes each particle's velocity after every step, from its own state alone.
 pub trait ParticleEffect: Effect {
-    fn relax(&self, x: DVec2, v: DVec2, dt: f64) -> DVec2;
+    fn relax<V: Vector>(&self, x: V, v: V, dt: f64) -> V;
 }
 
 /// The equation of state.
@@ -158,14 +159,14 @@ pub trait StateEffect: Effect {
 // `() + term` compiles to `term` exactly (+0 would cost an addition and flip −0 to +0).
 impl MomentumTerm for () {
     #[inline(always)]
-    fn acc(&self, _: &Pair) -> DVec2 {
-        DVec2::new(-0.0, -0.0)
+    fn acc<V: Vector>(&self, _: &Pair<V>) -> V {
+        V::splat(-0.0)
     }
 }
 
 impl DensityTerm for () {
     #[inline(always)]
-    fn drho(&self, _: &Pair, _: DVec2) -> (f64, f64) {
+    fn drho<V: Vector>(&self, _: &Pair<V>, _: V) -> (f64, f64) {
         (-0.0, -0.0)
     }
 }
@@ -173,14 +174,14 @@ impl DensityTerm for () {
 /// Two momentum terms declared together: their sum, first the earlier one in the registry.
 impl<A: MomentumTerm, B: MomentumTerm> MomentumTerm for (A, B) {
     #[inline(always)]
-    fn acc(&self, pair: &Pair) -> DVec2 {
+    fn acc<V: Vector>(&self, pair: &Pair<V>) -> V {
         self.0.acc(pair) + self.1.acc(pair)
     }
 }
 
 impl<A: DensityTerm, B: DensityTerm> DensityTerm for (A, B) {
     #[inline(always)]
-    fn drho(&self, pair: &Pair, body: DVec2) -> (f64, f64) {
+    fn drho<V: Vector>(&self, pair: &Pair<V>, body: V) -> (f64, f64) {
         let (a, b) = (self.0.drho(pair, body), self.1.drho(pair, body));
         (a.0 + b.0, a.1 + b.1)
     }
@@ -316,7 +317,7 @@ macro_rules! registry {
 
             /// The velocity after the declared `particle` effects, in registry order.
             #[inline]
-            pub fn relax(&self, x: DVec2, v: DVec2, dt: f64) -> DVec2 {
+            pub fn relax<V: Vector>(&self, x: V, v: V, dt: f64) -> V {
                 let mut v = v;
                 $( registry!(@relax $slot, self.$name, x, v, dt); )*
                 v

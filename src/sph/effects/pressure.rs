@@ -2,7 +2,7 @@
 //! momentum equation (paper eq. 7), which the fused loop of the scheme sums over neighbours.
 
 use super::{Effect, EffectInfo, Invalid, StateEffect};
-use glam::DVec2;
+use crate::sph::space::Vector;
 use serde::Deserialize;
 
 macro_rules! equation {
@@ -54,8 +54,8 @@ impl StateEffect for Pressure {
 /// One neighbour's share of −dv_i/dt from pressure, m_j (p_i/ρ_i² + p_j/ρ_j²) ∇_i W_ij (paper
 /// eq. 7), with `p_term` = p/ρ².
 #[inline(always)]
-pub fn pair_force(mass_j: f64, p_term_i: f64, p_term_j: f64, grad: DVec2) -> DVec2 {
-    mass_j * (p_term_i + p_term_j) * grad
+pub fn pair_force<V: Vector>(mass_j: f64, p_term_i: f64, p_term_j: f64, grad: V) -> V {
+    grad * (mass_j * (p_term_i + p_term_j))
 }
 
 /// How the momentum equation pairs two particles' pressures. What each particle carries into
@@ -64,8 +64,14 @@ pub trait PressureForm: Copy + Send + Sync + 'static {
     /// What a particle of pressure p (background included) and density ρ carries.
     fn carried(p: f64, rho: f64) -> f64;
     /// One neighbour's share of −dv_i/dt from what i and j carry.
-    fn pair(mass_j: f64, carried_i: f64, carried_j: f64, rho_i: f64, rho_j: f64, grad: DVec2)
-    -> DVec2;
+    fn pair<V: Vector>(
+        mass_j: f64,
+        carried_i: f64,
+        carried_j: f64,
+        rho_i: f64,
+        rho_j: f64,
+        grad: V,
+    ) -> V;
 }
 
 /// The paper's form for one phase: m_j (p_i/ρ_i² + p_j/ρ_j²) ∇_i W_ij (eq. 7).
@@ -78,7 +84,7 @@ impl PressureForm for Symmetric {
         p / (rho * rho)
     }
     #[inline(always)]
-    fn pair(mass_j: f64, p_term_i: f64, p_term_j: f64, _: f64, _: f64, grad: DVec2) -> DVec2 {
+    fn pair<V: Vector>(mass_j: f64, p_term_i: f64, p_term_j: f64, _: f64, _: f64, grad: V) -> V {
         pair_force(mass_j, p_term_i, p_term_j, grad)
     }
 }
@@ -96,8 +102,8 @@ impl PressureForm for TwoPhase {
         p
     }
     #[inline(always)]
-    fn pair(mass_j: f64, p_i: f64, p_j: f64, rho_i: f64, rho_j: f64, grad: DVec2) -> DVec2 {
-        mass_j * (p_i + p_j) / (rho_i * rho_j) * grad
+    fn pair<V: Vector>(mass_j: f64, p_i: f64, p_j: f64, rho_i: f64, rho_j: f64, grad: V) -> V {
+        grad * (mass_j * (p_i + p_j) / (rho_i * rho_j))
     }
 }
 

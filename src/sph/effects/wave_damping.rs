@@ -3,7 +3,7 @@
 //! DualSPHysics' damping zones).
 
 use super::{Effect, EffectInfo, Invalid, ParticleEffect, positive};
-use glam::DVec2;
+use crate::sph::space::Vector;
 use serde::Deserialize;
 
 macro_rules! equation {
@@ -60,12 +60,12 @@ impl Effect for WaveDamping {
 
 impl ParticleEffect for WaveDamping {
     #[inline]
-    fn relax(&self, x: DVec2, v: DVec2, dt: f64) -> DVec2 {
+    fn relax<V: Vector>(&self, x: V, v: V, dt: f64) -> V {
         let [x0, x1] = self.x;
-        if x.x <= x0 {
+        if x[0] <= x0 {
             return v;
         }
-        let f = ((x.x - x0) / (x1 - x0)).min(1.0);
+        let f = ((x[0] - x0) / (x1 - x0)).min(1.0);
         v * (1.0 - dt * self.beta * f * f).max(0.0)
     }
 }
