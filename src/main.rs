@@ -4,9 +4,11 @@
 //! Ctrl-C, 129 for SIGHUP, 143 for SIGTERM).
 
 use clap::{Args, Parser, Subcommand};
+use glam::DVec3;
 use sphlab::case::{Case, catalogue};
 use sphlab::output::{RunSummary, write_results, write_summary};
 use sphlab::render::pipeline::{self, RenderOptions};
+use sphlab::render::vtk::Particles;
 use sphlab::render::writer::{FrameWriter, WriterOptions};
 use sphlab::run::progress::Progress;
 use sphlab::run::{CheckpointWriter, Observer, ProbesFile, Session, interrupt};
@@ -424,6 +426,7 @@ fn main() -> ExitCode {
             threads,
             framing,
         } => load_case(&case, dx)
+            .and_then(|case| in_plane(case, "render"))
             .and_then(|case| {
                 let opts = framing.render_options(&case, &width, framing.until, out);
                 Ok((case, opts.map_err(bad)?))
@@ -467,6 +470,7 @@ fn main() -> ExitCode {
             threads_list,
             out,
         } => load_case(&case, None).and_then(|c| {
+            let c = in_plane(c, "bench")?;
             let o = sphlab::bench::Options::parse(
                 &c,
                 dx_list.as_deref(),
@@ -537,6 +541,20 @@ fn load_case(arg: &str, dx: Option<f64>) -> Result<Case, Failure> {
     }
 }
 
+/// `case`, if it is in the plane: `command` does not take cases in space yet.
+fn in_plane(case: Case, command: &str) -> Result<Case, Failure> {
+    if case.spec.dimensions == 3 {
+        return Err(bad(format!(
+            "{}: {command} takes cases in the plane only, for now; `sphlab run {}` runs this case \
+             in space (probes.csv, run.json, --vtk-every for ParaView, --frames-every for side \
+             views)",
+            case.path.display(),
+            case.name()
+        )));
+    }
+    Ok(case)
+}
+
 fn thread_pool(threads: Option<&str>) -> Result<rayon::ThreadPool, Failure> {
     let n = threads
         .map(|t| parse_threads("--threads", t))
@@ -600,13 +618,13 @@ struct Driven {
 /// Runs the session `start` makes (in `pool`) to `until`, into `out`: probes.csv kept up to
 /// date as it goes, checkpoints, the progress bar and `extra`; then writes probes.csv and
 /// run.json. Errors of `start` are bad input.
-fn drive(
+fn drive<V: Particles>(
     pool: &rayon::ThreadPool,
-    start: impl FnOnce() -> Result<Session, String> + Send,
+    start: impl FnOnce() -> Result<Session<V>, String> + Send,
     until: f64,
     out: &Path,
     checkpoint_every: Option<f64>,
-    extra: &mut (impl Observer + Send),
+    extra: &mut (impl Observer<V> + Send),
 ) -> Result<Driven, Failure> {
     let mut bar = Progress::new(until);
     let driven = pool.install(|| {
@@ -675,7 +693,12 @@ fn drive(
 /// Roughly the room a run's own files take: the last healthy state (twice, while a new one
 /// replaces the old), probes.csv at its end, run.json, and `frames` for the frame and particle
 /// files.
-fn space_needed(session: &Session, probes: &ProbesFile, until: f64, frames: u64) -> String {
+fn space_needed<V: Particles>(
+    session: &Session<V>,
+    probes: &ProbesFile,
+    until: f64,
+    frames: u64,
+) -> String {
     let state = CheckpointWriter::size(session);
     let interval = session.case().spec.time.output_interval;
     let rows = (until / interval).ceil() + 1.0;
@@ -723,8 +746,20 @@ fn run(
         make_dir(&dir)?;
     }
     announce(&case, until, pool.current_num_threads());
-    let start = || Ok(Session::start(case.clone()));
-    let driven = drive(&pool, start, until, &out, checkpoint_every, &mut writer)?;
+    let driven = if case.spec.dimensions == 3 {
+        if checkpoint_every.is_some() {
+            return Err(bad(
+                "--checkpoint-every: checkpoints hold runs in the plane only, for now; a run in \
+                 space keeps its probes.csv up to date as it goes"
+                    .to_string(),
+            ));
+        }
+        let start = || Ok(Session::<DVec3>::set_up(case.clone()));
+        drive(&pool, start, until, &out, None, &mut writer)?
+    } else {
+        let start = || Ok(Session::start(case.clone()));
+        drive(&pool, start, until, &out, checkpoint_every, &mut writer)?
+    };
     if writer.written() > 0 {
         let busy = writer.busy().as_secs_f64();
         say(format!(
@@ -857,7 +892,7 @@ fn study(
     mode: StudyMode,
 ) -> Result<ExitCode, Failure> {
     use sphlab::study::{self, Plan, Vary, cache, jobs, report};
-    let case = load_case(case_arg, None)?;
+    let case = in_plane(load_case(case_arg, None)?, "study")?;
     let parsed_dx = dx_list
         .as_deref()
         .map(parse_dx_list)
@@ -1029,12 +1064,12 @@ impl Variants {
         if let Some(list) = &self.cases {
             let cases = list
                 .split(',')
-                .map(|c| load_case(c.trim(), self.dx))
+                .map(|c| load_case(c.trim(), self.dx).and_then(|c| in_plane(c, "compare")))
                 .collect::<Result<Vec<_>, _>>()?;
             return compare::plan_cases(&cases, until).map_err(bad);
         }
         let name = self.case.as_deref().unwrap_or_default();
-        let case = load_case(name, None)?;
+        let case = in_plane(load_case(name, None)?, "compare")?;
         let dx_list = match (self.dx_list.as_deref(), self.dx) {
             (Some(list), _) => Some(parse_dx_list(list).map_err(bad)?),
             (None, Some(dx)) => Some(vec![dx]),

@@ -108,6 +108,9 @@ pub struct WorstDensity {
     pub particle: u32,
     pub x: f64,
     pub y: f64,
+    /// In space (y is then across).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub z: Option<f64>,
     pub t: f64,
 }
 

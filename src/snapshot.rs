@@ -3,9 +3,11 @@
 
 use crate::case::Case;
 use crate::case::setup::Domain;
+use crate::probes::Probing;
 use crate::sph::Simulation;
+use crate::sph::space::Vector;
 use crate::util::grid::ScalarGrid;
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 use std::sync::Arc;
 
 /// What does not change during a run: the geometry and the wall particles.
@@ -35,6 +37,66 @@ impl Scene {
             view_height: view_height(case),
             wall_thickness: case.wall_layers() as f64 * case.dx(),
             wall_pos: walls_that_move(sim, false),
+        }
+    }
+}
+
+/// How a run is pictured in its dimension: the plane as it is; space from the side, its
+/// particles projected on the (x, z) plane, each with its depth y for shading, and the walls
+/// that stand across the view (the front and back ones) left out, which would hide the water.
+pub trait Seen: Probing {
+    fn scene(case: &Case, sim: &Simulation<Self>) -> Scene;
+    fn take(scene: &Arc<Scene>, sim: &Simulation<Self>) -> Snapshot;
+}
+
+impl Seen for DVec2 {
+    fn scene(case: &Case, sim: &Simulation) -> Scene {
+        Scene::new(case, sim)
+    }
+    fn take(scene: &Arc<Scene>, sim: &Simulation) -> Snapshot {
+        Snapshot::take(scene, sim)
+    }
+}
+
+impl Seen for DVec3 {
+    fn scene(case: &Case, sim: &Simulation<DVec3>) -> Scene {
+        let depth = case.spec.tank.depth.unwrap_or_default();
+        Scene {
+            case_name: case.name().to_string(),
+            dx: case.dx(),
+            h: case.h(),
+            rho0: case.spec.fluid.density,
+            domain: case.side_view(),
+            view_height: view_height(case),
+            wall_thickness: case.wall_layers() as f64 * case.dx(),
+            wall_pos: sim
+                .walls
+                .pos
+                .iter()
+                .filter(|p| (0.0..=depth).contains(&p.y))
+                .map(|p| p.to_plane())
+                .collect(),
+        }
+    }
+    fn take(scene: &Arc<Scene>, sim: &Simulation<DVec3>) -> Snapshot {
+        let f = &sim.fluid;
+        Snapshot {
+            scene: Arc::clone(scene),
+            t: sim.t,
+            steps: sim.steps,
+            dt: sim.dt,
+            pos: f.pos.iter().map(|p| p.to_plane()).collect(),
+            vel: f.vel.iter().map(|v| v.to_plane()).collect(),
+            pressure: sim.pressures(),
+            density: f.rho.clone(),
+            max_density_error: sim.stats.max_density_error,
+            moving_walls: Vec::new(),
+            fraction: None,
+            trapped_air: Vec::new(),
+            bubbles: Vec::new(),
+            air: Vec::new(),
+            free_bodies: Vec::new(),
+            depth: f.pos.iter().map(|p| p.y).collect(),
         }
     }
 }
@@ -72,7 +134,8 @@ pub fn view_height(case: &Case) -> f64 {
 
 /// First bytes of [`Snapshot::to_bytes`], with the format's version.
 /// 2: and the trapped air. 3: and the air particles. 4: and the free bodies.
-const MAGIC: &[u8] = b"sphlab snapshot 4\n";
+/// 5: and the particles' depths (a run in space).
+const MAGIC: &[u8] = b"sphlab snapshot 5\n";
 
 /// The fluid at one instant, in the tank's frame, in SI units.
 #[derive(Clone, Debug)]
@@ -100,6 +163,9 @@ pub struct Snapshot {
     pub air: Vec<DVec2>,
     /// The free bodies' centres of mass and angles at t, in their order.
     pub free_bodies: Vec<(DVec2, f64)>,
+    /// A run in space, seen from the side: each particle's depth y behind the (x, z) plane of
+    /// its position [m], for shading (empty in the plane).
+    pub depth: Vec<f64>,
 }
 
 impl Snapshot {
@@ -131,6 +197,7 @@ impl Snapshot {
                 .free()
                 .map(|b| (b.state.centre, b.state.angle))
                 .collect(),
+            depth: Vec::new(),
         }
     }
 
@@ -204,6 +271,7 @@ impl Snapshot {
         let angles: Vec<f64> = self.free_bodies.iter().map(|b| b.1).collect();
         points(&mut put, &centres);
         values(&mut put, &angles);
+        values(&mut put, &self.depth);
         out
     }
 
@@ -245,8 +313,10 @@ impl Snapshot {
         let (centres, pressures) = (r.points()?, r.values()?);
         let air = r.points()?;
         let (body_centres, body_angles) = (r.points()?, r.values()?);
+        let depth = r.values()?;
         let n = pos.len();
         if r.next().is_some()
+            || !(depth.is_empty() || depth.len() == n)
             || body_centres.len() != body_angles.len()
             || vel.len() != n
             || pressure.len() != n
@@ -277,6 +347,7 @@ impl Snapshot {
             bubbles,
             air,
             free_bodies: body_centres.into_iter().zip(body_angles).collect(),
+            depth,
         })
     }
 

@@ -14,6 +14,10 @@ const BUILT_IN: &[(&str, &str)] = &[
         include_str!("../../cases/dam_break_gate.toml"),
     ),
     (
+        "dam_break_3d",
+        include_str!("../../cases/dam_break_3d.toml"),
+    ),
+    (
         "dam_break_impact",
         include_str!("../../cases/dam_break_impact.toml"),
     ),
@@ -53,6 +57,14 @@ const BUILT_IN: &[(&str, &str)] = &[
 
 /// The files the shipped cases name, by the name they give them.
 const BUILT_IN_DATA: &[(&str, &str)] = &[
+    (
+        "data/marin_2005/kleefsman_2005_water_heights.csv",
+        include_str!("../../cases/data/marin_2005/kleefsman_2005_water_heights.csv"),
+    ),
+    (
+        "data/marin_2005/kleefsman_2005_pressures.csv",
+        include_str!("../../cases/data/marin_2005/kleefsman_2005_pressures.csv"),
+    ),
     (
         "data/floating/moyo_greenhow_2000_cylinder_displacement.csv",
         include_str!("../../cases/data/floating/moyo_greenhow_2000_cylinder_displacement.csv"),

@@ -79,7 +79,7 @@ impl Case {
     pub fn transducer_normal(&self, p: &ProbeSpec) -> Option<[f64; 2]> {
         p.diameter?;
         p.normal
-            .or_else(|| super::tank_wall_normal(&self.spec.tank, p.at.unwrap_or_default()))
+            .or_else(|| super::tank_wall_normal(&self.spec.tank, p.at2().unwrap_or_default()))
     }
 
     /// Whether the probe's datasets are all other simulations' (none measured): such a probe is

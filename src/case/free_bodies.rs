@@ -371,7 +371,7 @@ fn free_solid(b: &BodySpec, at: &str, tank: &TankSpec, dx: f64) -> Result<Solid,
                     );
                 }
             }
-            Shape::Rect(RectSpec { x, y })
+            Shape::Rect(RectSpec { x, y, z: None })
         }
         BodyShape::Circle => {
             let centre = point("centre", b.centre.expect("checked"))?;
@@ -576,6 +576,7 @@ mod tests {
         let r = RectSpec {
             x: [1.0, 3.0],
             y: [0.5, 1.5],
+            z: None,
         };
         let a = area_properties(&Shape::Rect(r));
         let p = area_properties(&Shape::Polygon(Shape::Rect(r).outline()));

@@ -7,6 +7,7 @@ pub mod compare;
 pub mod free_bodies;
 pub mod schema;
 pub mod setup;
+pub mod space;
 
 use crate::sph::effects::{EffectInfo, Invalid, Numerics, positive};
 use crate::theory::experiments::{Dataset, G, Scaling};
@@ -284,9 +285,15 @@ impl Case {
     }
 
     fn validate(&self) -> Result<(), CaseError> {
-        validate(&self.spec, self.wall_layers())
-            .and_then(|()| bodies::validate(&self.spec, &self.data))
-            .and_then(|()| free_bodies::validate(&self.spec))
+        let checked = if self.spec.dimensions == 3 {
+            validate_basics(&self.spec, self.wall_layers())
+                .and_then(|()| space::validate(&self.spec, self.wall_layers()))
+        } else {
+            validate(&self.spec, self.wall_layers())
+                .and_then(|()| bodies::validate(&self.spec, &self.data))
+                .and_then(|()| free_bodies::validate(&self.spec))
+        };
+        checked
             .and_then(|()| validate_study(&self.spec, self.wall_layers()))
             .map_err(|(field, message)| CaseError {
                 file: self.path.clone(),
@@ -386,7 +393,9 @@ fn readable(v: f64) -> String {
 /// Longest case name: it names the output folder.
 pub const MAX_NAME_CHARS: usize = 64;
 
-fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
+/// What every case must satisfy in any dimension: a usable name, fluid, resolution, tank
+/// size and wall layers.
+fn validate_basics(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
     if s.name.trim().is_empty() {
         return Err(invalid("name", "must not be empty"));
     }
@@ -461,6 +470,40 @@ fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
             ),
         ));
     }
+    Ok(())
+}
+
+/// The end time, output interval, Courant number and what the effects ask of the time step.
+fn validate_timing(s: &CaseFile) -> Result<(), Invalid> {
+    let r = &s.resolution;
+    check_end(s, s.time.end).map_err(|m| invalid("time.end", m))?;
+    positive("time.output_interval", s.time.output_interval)?;
+    if !(s.time.cfl > 0.0 && s.time.cfl <= 1.0) {
+        return Err(invalid(
+            "time.cfl",
+            format!("must lie in (0, 1], got {}", s.time.cfl),
+        ));
+    }
+    let c0 = s.fluid.sound_speed_factor * s.fluid.max_speed;
+    s.effects.validate_numerics(&Numerics {
+        dt: s.time.cfl * r.h_over_dx * r.dx / c0,
+        max_speed: s.fluid.max_speed,
+    })?;
+    Ok(())
+}
+
+fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
+    validate_basics(s, wall_layers)?;
+    if s.dimensions != 2 {
+        return Err(invalid(
+            "dimensions",
+            format!("must be 2 or 3, got {}", s.dimensions),
+        ));
+    }
+    space::refuse_in_plane(s)?;
+    let r = &s.resolution;
+    let t = &s.tank;
+    let support = 2.0 * r.h_over_dx * r.dx;
     if s.fluid_blocks.is_empty() {
         return Err(invalid(
             "fluid_block",
@@ -521,31 +564,16 @@ fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
         validate_air(s, air)?;
     }
 
-    check_end(s, s.time.end).map_err(|m| invalid("time.end", m))?;
-    positive("time.output_interval", s.time.output_interval)?;
-    if !(s.time.cfl > 0.0 && s.time.cfl <= 1.0) {
-        return Err(invalid(
-            "time.cfl",
-            format!("must lie in (0, 1], got {}", s.time.cfl),
-        ));
-    }
-    let c0 = s.fluid.sound_speed_factor * s.fluid.max_speed;
-    s.effects.validate_numerics(&Numerics {
-        dt: s.time.cfl * r.h_over_dx * r.dx / c0,
-        max_speed: s.fluid.max_speed,
-    })?;
+    validate_timing(s)?;
     for (k, p) in s.probes.iter().enumerate() {
         let f = |name: &str| format!("probe[{k}].{name}");
-        if p.name.trim().is_empty() || p.name == "t" || p.name.contains(',') {
+        check_probe_name(s, k)?;
+        if let Some(at) = &p.at
+            && at.len() != 2
+        {
             return Err(invalid(
-                f("name"),
-                format!("{:?} cannot be a CSV column name", p.name),
-            ));
-        }
-        if s.probes[..k].iter().any(|q| q.name == p.name) {
-            return Err(invalid(
-                f("name"),
-                format!("{:?} is used by another probe", p.name),
+                f("at"),
+                format!("give the point as [x, y] in metres (two numbers), got {at:?}"),
             ));
         }
         use schema::ProbeKind::*;
@@ -694,7 +722,7 @@ fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
                 format!("{y} lies outside the tank [0, {}]", t.height),
             ));
         }
-        if let Some([x, y]) = p.at
+        if let Some([x, y]) = p.at2()
             && !((0.0..=t.width).contains(&x) && (0.0..=t.height).contains(&y))
         {
             return Err(invalid(
@@ -715,7 +743,7 @@ fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
                 }
                 Some(_) => {}
                 None => {
-                    let at = p.at.unwrap_or_default();
+                    let at = p.at2().unwrap_or_default();
                     if tank_wall_normal(t, at).is_none() {
                         return Err(invalid(
                             f("normal"),
@@ -734,7 +762,7 @@ fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
                 "only a transducer (a pressure probe with a diameter) has a normal",
             ));
         }
-        if let Some([x, y]) = p.at
+        if let Some([x, y]) = p.at2()
             && let Some(j) = s.obstacles.iter().position(|o| {
                 o.motion.is_none() && x > o.x[0] && x < o.x[1] && y > o.y[0] && y < o.y[1]
             })
@@ -748,6 +776,30 @@ fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
             ));
         }
     }
+    validate_references(s)
+}
+
+/// Probe `k`'s name: a CSV column of its own.
+fn check_probe_name(s: &CaseFile, k: usize) -> Result<(), Invalid> {
+    let p = &s.probes[k];
+    let f = |name: &str| format!("probe[{k}].{name}");
+    if p.name.trim().is_empty() || p.name == "t" || p.name.contains(',') {
+        return Err(invalid(
+            f("name"),
+            format!("{:?} cannot be a CSV column name", p.name),
+        ));
+    }
+    if s.probes[..k].iter().any(|q| q.name == p.name) {
+        return Err(invalid(
+            f("name"),
+            format!("{:?} is used by another probe", p.name),
+        ));
+    }
+    Ok(())
+}
+
+/// The health limits, and the datasets: each compares with a probe, in one form.
+fn validate_references(s: &CaseFile) -> Result<(), Invalid> {
     if !(s.health.density_band > 0.0 && s.health.density_band < 1.0) {
         return Err(invalid(
             "health.density_band",

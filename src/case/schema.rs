@@ -15,6 +15,9 @@ pub struct CaseFile {
     /// A paragraph for students: what the case is and what to look at.
     #[serde(default)]
     pub about: String,
+    /// 2 (the plane: x along, y up) or 3 (space: x along, y across, z up).
+    #[serde(default = "two")]
+    pub dimensions: usize,
     pub fluid: FluidSpec,
     pub resolution: ResolutionSpec,
     pub tank: TankSpec,
@@ -44,6 +47,10 @@ pub struct CaseFile {
     /// Defaults of `sphlab study`: the resolutions to compare and how long to run them.
     #[serde(default)]
     pub study: Option<StudySpec>,
+}
+
+fn two() -> usize {
+    2
 }
 
 impl CaseFile {
@@ -200,6 +207,9 @@ pub struct TankSpec {
     pub width: f64,
     /// Height of the side walls [m]; y runs up from 0 (floor).
     pub height: f64,
+    /// In space: the inner extent across [m]; y runs from 0 to depth (z runs up).
+    #[serde(default)]
+    pub depth: Option<f64>,
     /// Whether the tank is closed at y = height.
     #[serde(default)]
     pub roof: bool,
@@ -219,8 +229,11 @@ pub struct TankSpec {
 pub struct RectSpec {
     /// [x_min, x_max] in metres.
     pub x: [f64; 2],
-    /// [y_min, y_max] in metres.
+    /// [y_min, y_max] in metres (in space: across).
     pub y: [f64; 2],
+    /// In space: [z_min, z_max] in metres, up.
+    #[serde(default)]
+    pub z: Option<[f64; 2]>,
 }
 
 /// An `[[obstacle]]`: a rectangle of wall particles, at rest or moving.
@@ -229,8 +242,11 @@ pub struct RectSpec {
 pub struct ObstacleSpec {
     /// [x_min, x_max] in metres (at t = 0).
     pub x: [f64; 2],
-    /// [y_min, y_max] in metres (at t = 0).
+    /// [y_min, y_max] in metres (at t = 0; in space: across).
     pub y: [f64; 2],
+    /// In space: [z_min, z_max] in metres, up.
+    #[serde(default)]
+    pub z: Option<[f64; 2]>,
     /// A prescribed motion table, or "free": moved by the water as a [[body]] is, with its
     /// name, density or mass and freedoms in an `[obstacle.body]` table.
     #[serde(default, deserialize_with = "motion_or_free")]
@@ -243,6 +259,7 @@ impl ObstacleSpec {
         RectSpec {
             x: self.x,
             y: self.y,
+            z: self.z,
         }
     }
 }
@@ -520,8 +537,13 @@ pub struct ProbeSpec {
     /// Column name in probes.csv.
     pub name: String,
     pub kind: ProbeKind,
-    /// Front probe: height of its horizontal line [m] (default: half a spacing above the floor).
+    /// Front probe: height of its horizontal line [m] (default: half a spacing above the floor);
+    /// in space, where the line lies across (default: the middle). Surface probe in space: the
+    /// vertical line's y.
     pub y: Option<f64>,
+    /// Front probe in space: the height of its line [m] (default: half a spacing above the
+    /// floor).
+    pub z: Option<f64>,
     /// Front probe: the side its water comes from (default "left").
     pub from: Option<FrontFrom>,
     /// Bubble probe: the rectangle [x_min, x_max, y_min, y_max] searched for enclosed air [m]
@@ -530,8 +552,9 @@ pub struct ProbeSpec {
     pub region: Option<[f64; 4]>,
     /// Surface probe: position of its vertical line [m].
     pub x: Option<f64>,
-    /// Pressure probe: the point [x, y] in metres (a transducer's centre, on a wall's face).
-    pub at: Option<[f64; 2]>,
+    /// Pressure probe: the point [x, y] in metres (a transducer's centre, on a wall's face); in
+    /// space [x, y, z].
+    pub at: Option<Vec<f64>>,
     /// Pressure probe: a transducer of this diameter [m] on a wall's face, which reads the mean
     /// pressure over its face instead of the pressure at one point.
     pub diameter: Option<f64>,
@@ -550,6 +573,14 @@ pub struct ProbeSpec {
 }
 
 impl ProbeSpec {
+    /// A pressure probe's point in the plane, [x, y] (None unless `at` holds two numbers).
+    pub fn at2(&self) -> Option<[f64; 2]> {
+        match self.at.as_deref() {
+            Some(&[x, y]) => Some([x, y]),
+            _ => None,
+        }
+    }
+
     /// What a force or motion probe reads, in words: its body's name, "obstacle 0", "plate 1"
     /// or "the walls in [...]".
     pub fn target_label(&self) -> String {

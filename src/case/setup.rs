@@ -110,11 +110,37 @@ impl Case {
 
     /// The deepest initial water [m]: the highest top of the fluid blocks.
     pub fn water_depth(&self) -> f64 {
-        self.spec
-            .fluid_blocks
+        // Up is y in the plane, z in space.
+        let top = |b: &RectSpec| match b.z {
+            Some(z) if self.spec.dimensions == 3 => z[1],
+            _ => b.y[1],
+        };
+        self.spec.fluid_blocks.iter().map(top).fold(0.0, f64::max)
+    }
+
+    /// The case as its side view shows it: in space the (x, z) plane, the obstacles' extents
+    /// along x and z; in the plane the case itself.
+    pub fn side_view(&self) -> Domain {
+        if self.spec.dimensions != 3 {
+            return self.domain();
+        }
+        let t = &self.spec.tank;
+        let obstacles: Vec<_> = self
+            .spec
+            .obstacles
             .iter()
-            .map(|b| b.y[1])
-            .fold(0.0, f64::max)
+            .map(|o| super::schema::ObstacleSpec {
+                y: o.z.unwrap_or_default(),
+                z: None,
+                ..o.clone()
+            })
+            .collect();
+        Domain {
+            width: t.width,
+            height: t.height,
+            roof: t.roof,
+            solids: solids(&obstacles, &[], &self.data, self.gravity()),
+        }
     }
 
     /// The equation of state of the declared pressure effect.
@@ -226,6 +252,7 @@ impl Case {
         let room = RectSpec {
             x: [0.0, s.tank.width],
             y: [0.0, lid],
+            z: None,
         };
         let domain = self.domain();
         let water: Vec<Cells> = s.fluid_blocks.iter().map(|b| Cells::of(b, dx)).collect();
@@ -254,21 +281,25 @@ impl Case {
             RectSpec {
                 x: [-depth, w + depth],
                 y: [-depth, 0.0],
+                z: None,
             },
             // Left and right walls.
             RectSpec {
                 x: [-depth, 0.0],
                 y: [0.0, top],
+                z: None,
             },
             RectSpec {
                 x: [w, w + depth],
                 y: [0.0, top],
+                z: None,
             },
         ];
         if s.tank.roof {
             fixed.push(RectSpec {
                 x: [0.0, w],
                 y: [h, h + depth],
+                z: None,
             });
         }
         // Air particles are closed in by a lid (the roof, where it is the lid).
@@ -285,6 +316,7 @@ impl Case {
                 fixed.push(RectSpec {
                     x,
                     y: [lid, lid + depth],
+                    z: None,
                 });
             }
         }

@@ -180,7 +180,7 @@ fn probes_of<'a>(case: &'a Case, series: &ProbeSeries, panel: Panel) -> Vec<Char
 
 /// Where a probe measures, for its legend entry.
 fn probe_label(p: &ProbeSpec) -> String {
-    match (p.kind, p.x, p.at) {
+    match (p.kind, p.x, p.at2()) {
         (ProbeKind::Surface, Some(x), _) => format!("{}, x = {x} m", p.name),
         (ProbeKind::Pressure, _, Some([x, y])) if let Some(d) = p.diameter => {
             format!("{}, {} mm transducer at ({x}, {y}) m", p.name, 1000.0 * d)

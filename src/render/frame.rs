@@ -634,15 +634,55 @@ fn draw_air(pixmap: &mut Pixmap, snap: &Snapshot, layout: &SceneLayout) {
     }
 }
 
-/// Particles as discs of diameter dx, coloured by the style's field.
+/// Slabs of depth a side view of a run in space is drawn in, the farthest first.
+const DEPTH_SLABS: usize = 8;
+
+/// How far towards white the farthest slab's colours are faded (the nearest keep theirs).
+const DEPTH_FADE: f64 = 0.6;
+
+/// Particles as discs of diameter dx, coloured by the style's field; a side view of a run in
+/// space slab by slab from the back, farther particles paler, so that the near ones hide them.
 fn draw_particles(pixmap: &mut Pixmap, snap: &Snapshot, layout: &SceneLayout, style: &FrameStyle) {
+    if snap.depth.is_empty() {
+        return draw_particles_in(pixmap, snap, layout, style, &|_| true, 0.0);
+    }
+    let (near, far) = snap
+        .depth
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &d| {
+            (a.min(d), b.max(d))
+        });
+    let span = (far - near).max(f64::MIN_POSITIVE);
+    let slab = |d: f64| (((far - d) / span * DEPTH_SLABS as f64) as usize).min(DEPTH_SLABS - 1);
+    for k in 0..DEPTH_SLABS {
+        let fade = DEPTH_FADE * (1.0 - (k as f64 + 0.5) / DEPTH_SLABS as f64);
+        draw_particles_in(
+            pixmap,
+            snap,
+            layout,
+            style,
+            &|i| slab(snap.depth[i]) == k,
+            fade,
+        );
+    }
+}
+
+/// The particles `chosen` picks, their colours faded by `fade` towards white.
+fn draw_particles_in(
+    pixmap: &mut Pixmap,
+    snap: &Snapshot,
+    layout: &SceneLayout,
+    style: &FrameStyle,
+    chosen: &dyn Fn(usize) -> bool,
+    fade: f64,
+) {
     // One path per colour level: 256 fills instead of one per particle.
     let mut levels: Vec<PathBuilder> = (0..256).map(|_| PathBuilder::new()).collect();
     let radius = (0.5 * snap.scene.dx as f32 * layout.scale).max(0.5);
     let (right, bottom) = (layout.width + radius, layout.height + radius);
-    for (p, v) in snap.pos.iter().zip(style.field.values(snap)) {
+    for (i, (p, v)) in snap.pos.iter().zip(style.field.values(snap)).enumerate() {
         let (x, y) = layout.to_pixel(p.x, p.y);
-        if x < -radius || x > right || y < -radius || y > bottom {
+        if x < -radius || x > right || y < -radius || y > bottom || !chosen(i) {
             continue;
         }
         let level = (style.range.unit(v) * 255.0).round() as usize;
@@ -650,7 +690,10 @@ fn draw_particles(pixmap: &mut Pixmap, snap: &Snapshot, layout: &SceneLayout, st
     }
     for (level, builder) in levels.into_iter().enumerate() {
         if let Some(path) = builder.finish() {
-            let c = viridis(level as f64 / 255.0);
+            let mut c = viridis(level as f64 / 255.0);
+            if fade > 0.0 {
+                c = c.map(|v| (f64::from(v) + fade * (255.0 - f64::from(v))).round() as u8);
+            }
             pixmap.fill_path(
                 &path,
                 &paint(c),

@@ -5,11 +5,50 @@
 //! indexed by `air.pvd`). Values are written
 //! with round-trip precision.
 
-use crate::snapshot::{Scene, Snapshot};
-use glam::DVec2;
+use crate::snapshot::{Scene, Seen, Snapshot};
+use crate::sph::Simulation;
+use crate::sph::space::Vector;
+use glam::{DVec2, DVec3};
 use std::fmt::Write as _;
 
 /// The `.vtp` text of a snapshot's fluid particles (z = 0).
+/// A dimension's particle files: in the plane from the snapshot (z = 0), in space from the
+/// solver's own coordinates (a snapshot holds the side view).
+pub trait Particles: Seen {
+    /// The fluid at the snapshot's instant.
+    fn fluid_vtp(snap: &Snapshot, sim: &Simulation<Self>) -> String;
+    /// The walls that stand still.
+    fn walls_vtp(scene: &Scene, sim: &Simulation<Self>) -> String;
+}
+
+impl Particles for DVec2 {
+    fn fluid_vtp(snap: &Snapshot, _: &Simulation) -> String {
+        vtp(snap)
+    }
+    fn walls_vtp(scene: &Scene, _: &Simulation) -> String {
+        walls_vtp(scene)
+    }
+}
+
+impl Particles for DVec3 {
+    fn fluid_vtp(snap: &Snapshot, sim: &Simulation<DVec3>) -> String {
+        let f = &sim.fluid;
+        let vel: Vec<f64> = f.vel.iter().flat_map(|v| v.to_array()).collect();
+        points_vtp(
+            Some(snap.t),
+            &f.pos,
+            &[
+                ("velocity", 3, &vel),
+                ("pressure", 1, &snap.pressure),
+                ("density", 1, &snap.density),
+            ],
+        )
+    }
+    fn walls_vtp(_: &Scene, sim: &Simulation<DVec3>) -> String {
+        points_vtp(None, &sim.walls.pos, &[])
+    }
+}
+
 pub fn vtp(snap: &Snapshot) -> String {
     let vel: Vec<f64> = snap.vel.iter().flat_map(|v| [v.x, v.y, 0.0]).collect();
     points_vtp(
@@ -24,9 +63,9 @@ pub fn vtp(snap: &Snapshot) -> String {
 }
 
 /// The `.vtp` text of the air particles (`air`) at time t: velocity, gauge pressure, density.
-pub fn air_vtp(t: f64, air: &crate::sph::effects::air::AirPhase) -> String {
+pub fn air_vtp<V: Vector>(t: f64, air: &crate::sph::effects::air::AirPhase<V>) -> String {
     let gas = &air.gas;
-    let vel: Vec<f64> = gas.vel.iter().flat_map(|v| [v.x, v.y, 0.0]).collect();
+    let vel: Vec<f64> = gas.vel.iter().flat_map(|v| v.to_array3()).collect();
     points_vtp(
         Some(t),
         &gas.pos,
@@ -49,7 +88,7 @@ pub fn bodies_vtp(snap: &Snapshot) -> String {
 }
 
 /// Points as vertices with per-point arrays (name, components, values).
-fn points_vtp(t: Option<f64>, pos: &[DVec2], arrays: &[(&str, usize, &[f64])]) -> String {
+fn points_vtp<V: Vector>(t: Option<f64>, pos: &[V], arrays: &[(&str, usize, &[f64])]) -> String {
     let n = pos.len();
     let mut s = String::with_capacity(120 * n + 1024);
     s.push_str("<?xml version=\"1.0\"?>\n");
@@ -82,7 +121,7 @@ fn points_vtp(t: Option<f64>, pos: &[DVec2], arrays: &[(&str, usize, &[f64])]) -
         &mut s,
         "position",
         3,
-        pos.iter().flat_map(|p| [p.x, p.y, 0.0]),
+        pos.iter().flat_map(|p| p.to_array3()),
     );
     s.push_str("</Points>\n<Verts>\n");
     s.push_str("<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");

@@ -7,10 +7,11 @@ use super::{ColorRange, Field, frame_file_name, save_png, vtk};
 use crate::case::Case;
 use crate::output::write_atomic;
 use crate::run::{Observer, Session};
-use crate::snapshot::{Scene, Snapshot};
+use crate::snapshot::Scene;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
+use vtk::Particles;
 
 /// Most frames or particle files one run may write.
 pub const MAX_OUTPUTS: usize = 10_000;
@@ -161,12 +162,12 @@ impl FrameWriter {
         self.busy
     }
 
-    fn write(&mut self, session: &Session) -> Result<(), String> {
+    fn write<V: Particles>(&mut self, session: &Session<V>) -> Result<(), String> {
         let sim = session.sim();
         let scene = self
             .scene
-            .get_or_insert_with(|| Arc::new(Scene::new(session.case(), sim)));
-        let snap = Snapshot::take(scene, sim);
+            .get_or_insert_with(|| Arc::new(V::scene(session.case(), sim)));
+        let snap = V::take(scene, sim);
         let at = |times: &[f64]| times.iter().any(|&t| (t - sim.t).abs() <= 1e-9);
         if at(&self.frame_times) {
             let style = FrameStyle::new(self.options.field, self.range, self.options.width);
@@ -179,12 +180,12 @@ impl FrameWriter {
         if at(&self.vtk_times) {
             if self.pvd.is_empty() {
                 let path = self.out.join("vtk/walls.vtp");
-                write_atomic(&path, vtk::walls_vtp(scene).as_bytes())
+                write_atomic(&path, V::walls_vtp(scene, sim).as_bytes())
                     .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
             }
             let name = format!("vtk/particles_{:05}.vtp", self.pvd.len());
             let path = self.out.join(&name);
-            write_atomic(&path, vtk::vtp(&snap).as_bytes())
+            write_atomic(&path, V::fluid_vtp(&snap, sim).as_bytes())
                 .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
             self.bytes += file_size(&path);
             if !snap.moving_walls.is_empty() {
@@ -221,14 +222,14 @@ fn file_size(path: &Path) -> u64 {
     std::fs::metadata(path).map_or(0, |m| m.len())
 }
 
-impl Observer for FrameWriter {
+impl<V: Particles> Observer<V> for FrameWriter {
     fn times(&self) -> Vec<f64> {
         let mut t = self.frame_times.clone();
         t.extend(&self.vtk_times);
         t
     }
 
-    fn observe(&mut self, session: &Session) -> Result<(), String> {
+    fn observe(&mut self, session: &Session<V>) -> Result<(), String> {
         let started = Instant::now();
         let result = self.write(session);
         self.busy += started.elapsed();

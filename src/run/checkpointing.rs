@@ -11,6 +11,7 @@
 use super::{Observer, Session, Stop};
 use crate::checkpoint::{self, CheckpointView};
 use crate::output::write_atomic_with;
+use crate::probes::Probing;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -38,7 +39,7 @@ impl CheckpointWriter {
     /// Writes into `dir` every `every` simulated seconds and at the end (None: only on a signal
     /// or a failure), starting from `session`'s present state, which is also the first healthy
     /// state kept.
-    pub fn new(dir: &Path, every: Option<f64>, session: &Session) -> Self {
+    pub fn new<V: Probing>(dir: &Path, every: Option<f64>, session: &Session<V>) -> Self {
         let mut writer = Self {
             path: dir.join(checkpoint::FILE),
             every,
@@ -48,7 +49,9 @@ impl CheckpointWriter {
             healthy_due: None,
             healthy_error: None,
         };
-        writer.keep_healthy(session);
+        if let Some(session) = planar(session) {
+            writer.keep_healthy(session);
+        }
         writer
     }
 
@@ -63,7 +66,10 @@ impl CheckpointWriter {
     }
 
     /// The size of `session`'s checkpoint [bytes], measured by streaming it to nowhere.
-    pub fn size(session: &Session) -> u64 {
+    pub fn size<V: Probing>(session: &Session<V>) -> u64 {
+        let Some(session) = planar(session) else {
+            return 0;
+        };
         struct Count(u64);
         impl std::io::Write for Count {
             fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
@@ -118,8 +124,17 @@ fn next_multiple(t: f64, every: f64) -> f64 {
     ((t / every + 1e-9).floor() + 1.0) * every
 }
 
-impl Observer for CheckpointWriter {
-    fn sampled(&mut self, s: &Session, until: f64) -> Result<(), String> {
+/// The session as one in the plane, which checkpoints hold; None in space (a run there keeps
+/// its probes, flushed as it goes, but no checkpoint yet).
+fn planar<V: Probing>(s: &Session<V>) -> Option<&Session> {
+    (s as &dyn std::any::Any).downcast_ref()
+}
+
+impl<V: Probing> Observer<V> for CheckpointWriter {
+    fn sampled(&mut self, s: &Session<V>, until: f64) -> Result<(), String> {
+        let Some(s) = planar(s) else {
+            return Ok(());
+        };
         self.keep_healthy(s);
         let Some(every) = self.every else {
             return Ok(());
@@ -133,7 +148,10 @@ impl Observer for CheckpointWriter {
         Ok(())
     }
 
-    fn stopped(&mut self, s: &Session, stop: &Stop) -> Result<(), String> {
+    fn stopped(&mut self, s: &Session<V>, stop: &Stop) -> Result<(), String> {
+        let Some(s) = planar(s) else {
+            return Ok(());
+        };
         let done = match stop {
             // Ctrl-C comes between two whole steps, so a checkpoint taken now resumes exactly.
             Stop::Interrupted => self.write(&s.checkpoint_view()),

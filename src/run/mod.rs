@@ -20,9 +20,10 @@ use crate::case::Case;
 use crate::checkpoint::{Checkpoint, CheckpointView};
 use crate::health::Health;
 use crate::output::{LeftTank, RunSummary, WorstDensity};
-use crate::probes::{ProbeSeries, ProbeSet};
+use crate::probes::{ProbeSeries, Probing};
 use crate::sph::Simulation;
 use crate::util::sys;
+use glam::DVec2;
 pub use interrupt::interrupted;
 use std::ops::ControlFlow;
 use std::time::{Duration, Instant};
@@ -40,18 +41,18 @@ pub enum Stop {
 }
 
 /// What a finished run leaves: its probe series, its summary and the solver's last state.
-pub struct RunOutput {
+pub struct RunOutput<V: Probing = DVec2> {
     pub series: ProbeSeries,
     pub summary: RunSummary,
-    pub sim: Simulation,
+    pub sim: Simulation<V>,
 }
 
 /// A case in progress: the solver and everything the run accumulates around it.
-pub struct Session {
+pub struct Session<V: Probing = DVec2> {
     case: Case,
-    sim: Simulation,
-    probes: ProbeSet,
-    health: Health,
+    sim: Simulation<V>,
+    probes: V::Probes,
+    health: Health<V>,
     series: ProbeSeries,
     /// Index of the next probe sample, at time next_sample · output_interval.
     next_sample: u64,
@@ -78,17 +79,18 @@ struct Leg {
     sample: bool,
 }
 
-impl Session {
-    /// Sets `case` up at t = 0 and records the first probe sample.
-    pub fn start(case: Case) -> Self {
-        let sim = case.build();
-        let probes = ProbeSet::from_case(&case);
+impl<V: Probing> Session<V> {
+    /// Sets `case` up at t = 0 in this session's dimension and records the first probe sample
+    /// ([`Session::start`] in the plane).
+    pub fn set_up(case: Case) -> Self {
+        let sim = V::set_up(&case);
+        let probes = V::probes(&case);
         let mut series = ProbeSeries {
-            names: probes.names.clone(),
+            names: V::probe_names(&probes).to_vec(),
             ..ProbeSeries::default()
         };
         series.times.push(sim.t);
-        series.values.push(probes.sample(&sim));
+        series.values.push(V::sample(&probes, &sim));
         Self {
             health: Health::new(&case, &sim),
             mass_start: sim.fluid.mass * sim.fluid.len() as f64,
@@ -106,41 +108,11 @@ impl Session {
         }
     }
 
-    /// Takes up a checkpointed run of `case`: the case file must be the one the checkpoint was
-    /// made from, and the run then continues exactly as if it had never stopped.
-    pub fn resume(case: Case, checkpoint: Checkpoint) -> Result<Self, String> {
-        if checkpoint.case_source != case.source {
-            return Err(format!(
-                "{} has changed since the checkpoint was written: resuming would mix two cases",
-                case.path.display()
-            ));
-        }
-        if checkpoint.dx != case.dx() {
-            return Err(format!(
-                "the checkpoint was made at dx = {} m, the case now says {} m",
-                checkpoint.dx,
-                case.dx()
-            ));
-        }
-        let mut session = Self::start(case);
-        if checkpoint.series.names != session.series.names {
-            return Err("the checkpoint's probes differ from the case's".into());
-        }
-        session.sim.restore(checkpoint.solver)?;
-        session.health.restore(checkpoint.health);
-        session.series = checkpoint.series;
-        session.next_sample = checkpoint.next_sample;
-        session.mass_start = checkpoint.mass_start;
-        session.max_energy_growth = checkpoint.max_energy_growth;
-        session.wall_before = checkpoint.wall_seconds;
-        Ok(session)
-    }
-
     pub fn case(&self) -> &Case {
         &self.case
     }
 
-    pub fn sim(&self) -> &Simulation {
+    pub fn sim(&self) -> &Simulation<V> {
         &self.sim
     }
 
@@ -160,7 +132,7 @@ impl Session {
     }
 
     /// Advances to `until`, telling `observer` as it goes, and then why it stopped.
-    pub fn run_to(&mut self, until: f64, observer: &mut impl Observer) -> Stop {
+    pub fn run_to(&mut self, until: f64, observer: &mut impl Observer<V>) -> Stop {
         let stop = self.advance_to(until, observer);
         match (observer.stopped(self, &stop), stop) {
             (Ok(()), stop) => stop,
@@ -170,12 +142,12 @@ impl Session {
     }
 
     /// [`Session::run_to`], then the run's output.
-    pub fn run_to_end(mut self, until: f64, observer: &mut impl Observer) -> RunOutput {
+    pub fn run_to_end(mut self, until: f64, observer: &mut impl Observer<V>) -> RunOutput<V> {
         let stop = self.run_to(until, observer);
         self.into_output(&stop)
     }
 
-    fn advance_to(&mut self, until: f64, observer: &mut impl Observer) -> Stop {
+    fn advance_to(&mut self, until: f64, observer: &mut impl Observer<V>) -> Stop {
         let started = Instant::now();
         self.cpu_start.get_or_insert_with(sys::cpu_ticks);
         let now = self.sim.t;
@@ -208,7 +180,7 @@ impl Session {
     /// sample or observed time), and does what is due there: the health check, the probe sample,
     /// the observer's calls. Returns why the session stopped, if it did. The explorer calls this
     /// between its commands; [`Session::run_to`] calls it until it returns a [`Stop`].
-    pub fn step(&mut self, until: f64, observer: &mut impl Observer) -> Option<Stop> {
+    pub fn step(&mut self, until: f64, observer: &mut impl Observer<V>) -> Option<Stop> {
         let started = Instant::now();
         self.cpu_start.get_or_insert_with(sys::cpu_ticks);
         let stop = self.step_inner(until, observer);
@@ -216,7 +188,7 @@ impl Session {
         stop
     }
 
-    fn step_inner(&mut self, until: f64, observer: &mut impl Observer) -> Option<Stop> {
+    fn step_inner(&mut self, until: f64, observer: &mut impl Observer<V>) -> Option<Stop> {
         let interval = self.case.spec.time.output_interval;
         let leg = match self.leg {
             Some(leg) => leg,
@@ -277,7 +249,7 @@ impl Session {
         let mut result = Ok(());
         if leg.sample {
             self.series.times.push(self.sim.t);
-            self.series.values.push(self.probes.sample(&self.sim));
+            self.series.values.push(V::sample(&self.probes, &self.sim));
             self.next_sample += 1;
             result = observer.sampled(self, until);
         }
@@ -306,40 +278,16 @@ impl Session {
         n > 0
     }
 
-    /// Everything a resumed run needs, with the probe series so far, borrowed from the session:
-    /// writing it copies nothing.
-    pub fn checkpoint_view(&self) -> CheckpointView<'_> {
-        CheckpointView {
-            // Where the case came from, in full: the checkpoint may be resumed elsewhere.
-            case_path: self.case.origin().into(),
-            case_source: &self.case.source,
-            case_data: &self.case.data,
-            dx: self.case.dx(),
-            solver: self.sim.view(),
-            health: self.health.save(),
-            next_sample: self.next_sample,
-            series: &self.series,
-            mass_start: self.mass_start,
-            max_energy_growth: self.max_energy_growth,
-            wall_seconds: self.wall_seconds(),
-        }
-    }
-
-    /// [`Session::checkpoint_view`] as an owned copy.
-    pub fn checkpoint(&self) -> Checkpoint {
-        self.checkpoint_view().to_checkpoint()
-    }
-
     /// What run.json records of the run so far, which stopped for `stop`.
     pub fn summary(&self, stop: &Stop) -> RunSummary {
         let (case, sim) = (&self.case, &self.sim);
-        let domain = case.domain();
+        let domain = V::domain(case);
         let free = sim.free_placements();
         let particles_outside = sim
             .fluid
             .pos
             .iter()
-            .filter(|&&p| !domain.contains(p, sim.t, &free))
+            .filter(|&&p| V::penetration(&domain, p, sim.t, &free) != 0.0)
             .count();
         let w = sim.stats.worst_density;
         let air_particles = sim.air_phase().map_or(0, |a| a.gas.len());
@@ -373,8 +321,9 @@ impl Session {
             worst_density: WorstDensity {
                 deviation: w.deviation,
                 particle: w.id,
-                x: w.pos.x,
-                y: w.pos.y,
+                x: w.pos[0],
+                y: w.pos[1],
+                z: (V::DIM == 3).then(|| w.pos[2]),
                 t: w.t,
             },
             mass_start: self.mass_start,
@@ -414,13 +363,75 @@ impl Session {
     }
 
     /// The run's output after it stopped for `stop`.
-    pub fn into_output(self, stop: &Stop) -> RunOutput {
+    pub fn into_output(self, stop: &Stop) -> RunOutput<V> {
         let summary = self.summary(stop);
         RunOutput {
             series: self.series,
             summary,
             sim: self.sim,
         }
+    }
+}
+
+/// Runs in the plane: started by a name that needs no dimension, and checkpointed.
+impl Session<DVec2> {
+    /// Sets `case` up at t = 0 and records the first probe sample.
+    pub fn start(case: Case) -> Self {
+        Self::set_up(case)
+    }
+
+    /// Takes up a checkpointed run of `case`: the case file must be the one the checkpoint was
+    /// made from, and the run then continues exactly as if it had never stopped.
+    pub fn resume(case: Case, checkpoint: Checkpoint) -> Result<Self, String> {
+        if checkpoint.case_source != case.source {
+            return Err(format!(
+                "{} has changed since the checkpoint was written: resuming would mix two cases",
+                case.path.display()
+            ));
+        }
+        if checkpoint.dx != case.dx() {
+            return Err(format!(
+                "the checkpoint was made at dx = {} m, the case now says {} m",
+                checkpoint.dx,
+                case.dx()
+            ));
+        }
+        let mut session = Self::set_up(case);
+        if checkpoint.series.names != session.series.names {
+            return Err("the checkpoint's probes differ from the case's".into());
+        }
+        session.sim.restore(checkpoint.solver)?;
+        session.health.restore(checkpoint.health);
+        session.series = checkpoint.series;
+        session.next_sample = checkpoint.next_sample;
+        session.mass_start = checkpoint.mass_start;
+        session.max_energy_growth = checkpoint.max_energy_growth;
+        session.wall_before = checkpoint.wall_seconds;
+        Ok(session)
+    }
+
+    /// Everything a resumed run needs, with the probe series so far, borrowed from the session:
+    /// writing it copies nothing.
+    pub fn checkpoint_view(&self) -> CheckpointView<'_> {
+        CheckpointView {
+            // Where the case came from, in full: the checkpoint may be resumed elsewhere.
+            case_path: self.case.origin().into(),
+            case_source: &self.case.source,
+            case_data: &self.case.data,
+            dx: self.case.dx(),
+            solver: self.sim.view(),
+            health: self.health.save(),
+            next_sample: self.next_sample,
+            series: &self.series,
+            mass_start: self.mass_start,
+            max_energy_growth: self.max_energy_growth,
+            wall_seconds: self.wall_seconds(),
+        }
+    }
+
+    /// [`Session::checkpoint_view`] as an owned copy.
+    pub fn checkpoint(&self) -> Checkpoint {
+        self.checkpoint_view().to_checkpoint()
     }
 }
 

@@ -2,11 +2,13 @@
 //! samples, the times the observer asked to see, and its end.
 
 use super::{Session, Stop};
+use crate::probes::Probing;
+use glam::DVec2;
 use std::ops::ControlFlow;
 
 /// Hooks into a running [`Session`]; every one has a default that does nothing. Errors stop the
 /// run as a failure, with the probes up to the last sample kept.
-pub trait Observer {
+pub trait Observer<V: Probing = DVec2> {
     /// Times [s] at which [`Observer::observe`] sees the state: the run lands on each exactly.
     /// (Landing between probe samples shortens a step, so an observed run's probes differ from
     /// an unobserved one's at round-off level.)
@@ -15,17 +17,17 @@ pub trait Observer {
     }
 
     /// After every time step; `Break` stops the run there (Ctrl-C), keeping what was done.
-    fn after_step(&mut self, _: &Session) -> ControlFlow<()> {
+    fn after_step(&mut self, _: &Session<V>) -> ControlFlow<()> {
         ControlFlow::Continue(())
     }
 
     /// After each probe sample was recorded, the run heading for `until`.
-    fn sampled(&mut self, _: &Session, _until: f64) -> Result<(), String> {
+    fn sampled(&mut self, _: &Session<V>, _until: f64) -> Result<(), String> {
         Ok(())
     }
 
     /// At each of the times of [`Observer::times`].
-    fn observe(&mut self, _: &Session) -> Result<(), String> {
+    fn observe(&mut self, _: &Session<V>) -> Result<(), String> {
         Ok(())
     }
 
@@ -36,33 +38,33 @@ pub trait Observer {
     }
 
     /// Once, when [`Session::run_to`] stops.
-    fn stopped(&mut self, _: &Session, _: &Stop) -> Result<(), String> {
+    fn stopped(&mut self, _: &Session<V>, _: &Stop) -> Result<(), String> {
         Ok(())
     }
 }
 
 /// No observer: a bare run.
-impl Observer for () {}
+impl<V: Probing> Observer<V> for () {}
 
 /// Two observers, told in order; the first `Break` or error wins, and both hear every sample.
-impl<A: Observer, B: Observer> Observer for (A, B) {
+impl<V: Probing, A: Observer<V>, B: Observer<V>> Observer<V> for (A, B) {
     fn times(&self) -> Vec<f64> {
         let mut t = self.0.times();
         t.extend(self.1.times());
         t
     }
 
-    fn after_step(&mut self, s: &Session) -> ControlFlow<()> {
+    fn after_step(&mut self, s: &Session<V>) -> ControlFlow<()> {
         self.0.after_step(s)?;
         self.1.after_step(s)
     }
 
-    fn sampled(&mut self, s: &Session, until: f64) -> Result<(), String> {
+    fn sampled(&mut self, s: &Session<V>, until: f64) -> Result<(), String> {
         let a = self.0.sampled(s, until);
         a.and(self.1.sampled(s, until))
     }
 
-    fn observe(&mut self, s: &Session) -> Result<(), String> {
+    fn observe(&mut self, s: &Session<V>) -> Result<(), String> {
         let a = self.0.observe(s);
         a.and(self.1.observe(s))
     }
@@ -71,30 +73,30 @@ impl<A: Observer, B: Observer> Observer for (A, B) {
         self.0.bytes_needed() + self.1.bytes_needed()
     }
 
-    fn stopped(&mut self, s: &Session, stop: &Stop) -> Result<(), String> {
+    fn stopped(&mut self, s: &Session<V>, stop: &Stop) -> Result<(), String> {
         let a = self.0.stopped(s, stop);
         a.and(self.1.stopped(s, stop))
     }
 }
 
-impl<O: Observer + ?Sized> Observer for &mut O {
+impl<V: Probing, O: Observer<V> + ?Sized> Observer<V> for &mut O {
     fn times(&self) -> Vec<f64> {
         (**self).times()
     }
-    fn after_step(&mut self, s: &Session) -> ControlFlow<()> {
+    fn after_step(&mut self, s: &Session<V>) -> ControlFlow<()> {
         (**self).after_step(s)
     }
-    fn sampled(&mut self, s: &Session, until: f64) -> Result<(), String> {
+    fn sampled(&mut self, s: &Session<V>, until: f64) -> Result<(), String> {
         (**self).sampled(s, until)
     }
-    fn observe(&mut self, s: &Session) -> Result<(), String> {
+    fn observe(&mut self, s: &Session<V>) -> Result<(), String> {
         (**self).observe(s)
     }
     fn bytes_needed(&self) -> u64 {
         (**self).bytes_needed()
     }
 
-    fn stopped(&mut self, s: &Session, stop: &Stop) -> Result<(), String> {
+    fn stopped(&mut self, s: &Session<V>, stop: &Stop) -> Result<(), String> {
         (**self).stopped(s, stop)
     }
 }
@@ -108,18 +110,18 @@ pub struct Hooks<S, O> {
     pub observe: O,
 }
 
-impl<S, O> Observer for Hooks<S, O>
+impl<V: Probing, S, O> Observer<V> for Hooks<S, O>
 where
-    S: FnMut(&Session) -> ControlFlow<()>,
-    O: FnMut(&Session),
+    S: FnMut(&Session<V>) -> ControlFlow<()>,
+    O: FnMut(&Session<V>),
 {
     fn times(&self) -> Vec<f64> {
         self.times.clone()
     }
-    fn after_step(&mut self, s: &Session) -> ControlFlow<()> {
+    fn after_step(&mut self, s: &Session<V>) -> ControlFlow<()> {
         (self.after_step)(s)
     }
-    fn observe(&mut self, s: &Session) -> Result<(), String> {
+    fn observe(&mut self, s: &Session<V>) -> Result<(), String> {
         (self.observe)(s);
         Ok(())
     }

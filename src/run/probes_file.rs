@@ -7,6 +7,7 @@
 use super::checkpointing::HEALTHY_FILE;
 use super::{Observer, Session, Stop};
 use crate::output::{probes_csv, probes_csv_rows, write_atomic};
+use crate::probes::Probing;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -27,7 +28,7 @@ pub struct ProbesFile {
 impl ProbesFile {
     /// Writes `path` with the session's samples so far (replacing an older file, atomically): an
     /// error here means that the run's folder cannot be written, before any time is spent.
-    pub fn create(path: &Path, session: &Session) -> std::io::Result<Self> {
+    pub fn create<V: Probing>(path: &Path, session: &Session<V>) -> std::io::Result<Self> {
         let text = probes_csv(session.series());
         write_atomic(path, text.as_bytes())?;
         Ok(Self {
@@ -40,7 +41,7 @@ impl ProbesFile {
     }
 
     /// Whether the file holds every sample of the run so far (false after a failed write).
-    pub fn complete(&self, s: &Session) -> bool {
+    pub fn complete<V: Probing>(&self, s: &Session<V>) -> bool {
         self.error.is_none() && self.written == s.series().times.len()
     }
 
@@ -49,7 +50,7 @@ impl ProbesFile {
         self.bytes as f64 / self.written.max(1) as f64
     }
 
-    fn flush(&mut self, s: &Session) -> Result<(), String> {
+    fn flush<V: Probing>(&mut self, s: &Session<V>) -> Result<(), String> {
         let series = s.series();
         if series.times.len() > self.written {
             let rows = probes_csv_rows(series, self.written);
@@ -84,15 +85,15 @@ impl ProbesFile {
     }
 }
 
-impl Observer for ProbesFile {
-    fn sampled(&mut self, s: &Session, _: f64) -> Result<(), String> {
+impl<V: Probing> Observer<V> for ProbesFile {
+    fn sampled(&mut self, s: &Session<V>, _: f64) -> Result<(), String> {
         if self.last_flush.elapsed() >= FLUSH_EVERY {
             self.flush(s)?;
         }
         Ok(())
     }
 
-    fn stopped(&mut self, s: &Session, _: &Stop) -> Result<(), String> {
+    fn stopped(&mut self, s: &Session<V>, _: &Stop) -> Result<(), String> {
         self.flush(s)
     }
 }

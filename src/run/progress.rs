@@ -40,8 +40,8 @@ impl Progress {
     }
 }
 
-impl Observer for Progress {
-    fn after_step(&mut self, s: &Session) -> ControlFlow<()> {
+impl<V: crate::probes::Probing> Observer<V> for Progress {
+    fn after_step(&mut self, s: &Session<V>) -> ControlFlow<()> {
         let sim = s.sim();
         let first = *self.first_step.get_or_insert(sim.steps);
         if self.last_draw.elapsed().as_millis() >= 200 {

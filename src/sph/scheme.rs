@@ -293,7 +293,7 @@ where
         }
         drho.par_iter_mut()
             .zip(work.par_iter())
-            .for_each(|(d, s)| *d = s.rate());
+            .for_each(|(d, s)| *d = s.rate(V::DIM));
     }
 
     fn wall_loads(
@@ -668,7 +668,7 @@ where
         let rho_i = fluid.rho[i];
         let m = fluid.mass;
         let rho0 = self.eos.rho0;
-        // The divergence of position, ∇·r_i = −Σ_j V_j r_ij·∇_i W_ij (≈ 2 in 2D where the support
+        // The divergence of position, ∇·r_i = −Σ_j V_j r_ij·∇_i W_ij (≈ 2 in 2D, 3 in 3D where the support
         // is full), with V_j = m_j/ρ0: the free-surface indicator of Lee et al. 2008 (JCP 227).
         let volume = m / rho0;
         let mut drho = 0.0;
@@ -770,15 +770,16 @@ pub struct DensitySums {
 /// nothing stopped it.
 pub const ATTACHED_TENSION: f64 = 0.01;
 
-/// ∇·r below which a particle's support is cut by a free surface: 1.5 in 2D (Lee et al. 2008),
-/// against 2 in the bulk and about 1 on a flat surface.
-pub const FREE_SURFACE_DIV_R: f64 = 1.5;
+/// ∇·r below which a particle's support is cut by a free surface, by dimension: 1.5 in 2D and
+/// 2.5 in 3D (Lee et al. 2008), against 2 and 3 in the bulk, about 1 and 1.5 on a flat surface.
+pub const FREE_SURFACE_DIV_R: [f64; 4] = [f64::NAN, f64::NAN, 1.5, 2.5];
 
 impl DensitySums {
-    /// dρ/dt, the walls' pull removed where the particle is at a free surface.
+    /// dρ/dt, the walls' pull removed where the particle is at a free surface (in `dims`
+    /// dimensions).
     #[inline(always)]
-    pub fn rate(&self) -> f64 {
-        if self.div_r < FREE_SURFACE_DIV_R {
+    pub fn rate(&self, dims: usize) -> f64 {
+        if self.div_r < FREE_SURFACE_DIV_R[dims] {
             self.rate + self.wall_tension
         } else {
             self.rate

@@ -14,6 +14,7 @@ use std::ops::{Add, AddAssign, Div, Index, IndexMut, Mul, MulAssign, Neg, Sub, S
 pub trait Vector:
     Copy
     + Debug
+    + std::fmt::Display
     + Default
     + PartialEq
     + Send

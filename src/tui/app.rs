@@ -630,6 +630,7 @@ mod tests {
             names,
             [
                 "dam_break",
+                "dam_break_3d",
                 "dam_break_gate",
                 "dam_break_impact",
                 "dam_break_obstacle",

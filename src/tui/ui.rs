@@ -939,7 +939,7 @@ fn probe_description(p: &crate::case::schema::ProbeSpec, dx: f64) -> String {
             p.x.unwrap_or_default()
         ),
         ProbeKind::Pressure => {
-            let [x, y] = p.at.unwrap_or_default();
+            let [x, y] = p.at2().unwrap_or_default();
             match p.diameter {
                 Some(d) => format!(
                     "{}: a {} mm pressure transducer on the wall at ({x}, {y}) m, the mean \
@@ -1096,9 +1096,9 @@ mod tests {
         assert!(s.contains("Cases"), "{s}");
         for name in [
             "dam_break",
+            "dam_break_3d",
             "dam_break_impact",
             "dam_break_obstacle",
-            "diving_bell",
         ] {
             assert!(s.contains(name), "{name} missing:\n{s}");
         }

@@ -243,6 +243,15 @@ impl Solver {
                 self.state = RunState::Loading;
                 self.publish(true);
                 let until = case.spec.time.end;
+                if case.spec.dimensions == 3 {
+                    self.fail(format!(
+                        "{} is a case in space: the explorer runs cases in the plane only, for \
+                         now (`sphlab run {}` runs it, with VTK files and side-view frames)",
+                        case.name(),
+                        case.name()
+                    ));
+                    return;
+                }
                 match catch_unwind(AssertUnwindSafe(|| Session::start(*case))) {
                     Ok(session) => {
                         let scene = Arc::new(Scene::new(session.case(), session.sim()));

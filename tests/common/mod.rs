@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 use sphlab::case::Case;
+use sphlab::probes::Probing;
 use sphlab::run::{RunOutput, Session};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -109,7 +110,7 @@ pub fn assert_conserved(out: &RunOutput) {
 }
 
 /// The largest fluid speed at the end of a run [m/s].
-pub fn max_speed(out: &RunOutput) -> f64 {
+pub fn max_speed<V: Probing>(out: &RunOutput<V>) -> f64 {
     out.sim
         .fluid
         .vel
@@ -148,7 +149,7 @@ pub fn sphlab(args: &[&str]) -> (i32, String, String) {
 }
 
 /// The values of probe `name` for t ≥ from.
-pub fn after(out: &RunOutput, name: &str, from: f64) -> Vec<f64> {
+pub fn after<V: Probing>(out: &RunOutput<V>, name: &str, from: f64) -> Vec<f64> {
     let column = out.series.column(name).expect("the case has this probe");
     column
         .into_iter()

@@ -5,12 +5,50 @@
 use crate::case::Case;
 use crate::case::bodies::Shape;
 use crate::case::schema::{Dof, FrontFrom, ProbeKind};
+use crate::case::space::Space;
 use crate::sph::Simulation;
 use crate::sph::cavities::{AirMap, Opening, Spread};
 use crate::sph::kernel::{Kernel, WithKernel};
 use crate::sph::rigid::Loads;
+use crate::sph::space::Vector;
 use crate::util::grid::ScalarGrid;
-use glam::DVec2;
+use glam::{DVec2, DVec3};
+
+pub mod space;
+
+/// A dimension's probes: what a case's `[[probe]]` tables measure in it.
+pub trait Probing: Space {
+    type Probes: Clone + std::fmt::Debug + Send + Sync;
+    fn probes(case: &Case) -> Self::Probes;
+    fn probe_names(probes: &Self::Probes) -> &[String];
+    fn sample(probes: &Self::Probes, sim: &Simulation<Self>) -> Vec<f64>;
+}
+
+impl Probing for DVec2 {
+    type Probes = ProbeSet;
+    fn probes(case: &Case) -> ProbeSet {
+        ProbeSet::from_case(case)
+    }
+    fn probe_names(probes: &ProbeSet) -> &[String] {
+        &probes.names
+    }
+    fn sample(probes: &ProbeSet, sim: &Simulation) -> Vec<f64> {
+        probes.sample(sim)
+    }
+}
+
+impl Probing for DVec3 {
+    type Probes = space::SpaceProbes;
+    fn probes(case: &Case) -> space::SpaceProbes {
+        space::SpaceProbes::from_case(case)
+    }
+    fn probe_names(probes: &space::SpaceProbes) -> &[String] {
+        &probes.names
+    }
+    fn sample(probes: &space::SpaceProbes, sim: &Simulation<DVec3>) -> Vec<f64> {
+        probes.sample(sim)
+    }
+}
 
 /// Probe samples over time.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -160,7 +198,7 @@ impl ProbeSet {
                     }
                 }
                 ProbeKind::Pressure => {
-                    let at = DVec2::from(p.at.unwrap_or_default());
+                    let at = DVec2::from(p.at2().unwrap_or_default());
                     match (p.diameter, case.transducer_normal(p)) {
                         (Some(d), Some(n)) => Probe::Transducer {
                             face: transducer_face(at, n, d, dx),
@@ -493,30 +531,53 @@ impl<'a, K: Kernel> Field<'a, K> {
 
     /// (Σ_f q_f V_f W, Σ_w q_w V_w W) at x.
     fn sums(&self, x: DVec2, qf: impl Fn(usize) -> f64, qw: impl Fn(usize) -> f64) -> (f64, f64) {
-        let s = self.sim;
-        let nb = s.neighbourhood();
-        let mut fluid = 0.0;
-        nb.for_each_fluid_near(x, |f| {
-            let r2 = (x - s.fluid.pos[f]).length_squared();
-            if r2 < self.support2 {
-                fluid += qf(f) * s.fluid.mass / s.fluid.rho[f] * self.kernel.w(r2.sqrt());
-            }
-        });
-        (fluid, self.wall_sum(x, qw))
+        kernel_sums(self.sim, &self.kernel, x, qf, qw)
     }
 
     /// Σ_w q_w V_w W at x.
     fn wall_sum(&self, x: DVec2, qw: impl Fn(usize) -> f64) -> f64 {
-        let s = self.sim;
-        let mut walls = 0.0;
-        s.neighbourhood().for_each_wall_near(x, |w| {
-            let r2 = (x - s.walls.pos[w]).length_squared();
-            if r2 < self.support2 {
-                walls += qw(w) * s.walls.mass[w] / self.rho0 * self.kernel.w(r2.sqrt());
-            }
-        });
-        walls
+        wall_sum(self.sim, &self.kernel, x, qw)
     }
+}
+
+/// (Σ_f q_f V_f W, Σ_w q_w V_w W) at x, V = m/ρ for the fluid and m/ρ0 for the walls: the sums
+/// of a Shepard interpolation.
+fn kernel_sums<V: Vector, K: Kernel>(
+    sim: &Simulation<V>,
+    kernel: &K,
+    x: V,
+    qf: impl Fn(usize) -> f64,
+    qw: impl Fn(usize) -> f64,
+) -> (f64, f64) {
+    let (f, h) = (&sim.fluid, sim.config().h);
+    let support2 = 4.0 * h * h;
+    let mut fluid = 0.0;
+    sim.neighbourhood().for_each_fluid_near(x, |j| {
+        let r2 = (x - f.pos[j]).length_squared();
+        if r2 < support2 {
+            fluid += qf(j) * f.mass / f.rho[j] * kernel.w(r2.sqrt());
+        }
+    });
+    (fluid, wall_sum(sim, kernel, x, qw))
+}
+
+/// Σ_w q_w V_w W at x.
+fn wall_sum<V: Vector, K: Kernel>(
+    sim: &Simulation<V>,
+    kernel: &K,
+    x: V,
+    qw: impl Fn(usize) -> f64,
+) -> f64 {
+    let (w, h, rho0) = (&sim.walls, sim.config().h, sim.config().eos.rho0);
+    let support2 = 4.0 * h * h;
+    let mut walls = 0.0;
+    sim.neighbourhood().for_each_wall_near(x, |j| {
+        let r2 = (x - w.pos[j]).length_squared();
+        if r2 < support2 {
+            walls += qw(j) * w.mass[j] / rho0 * kernel.w(r2.sqrt());
+        }
+    });
+    walls
 }
 
 #[cfg(test)]

@@ -1,0 +1,220 @@
+//! Cases in space (`dimensions = 3`): still water stays still, the dam break in a narrow tank
+//! gives the plane's front, and what exists only in the plane is refused with the field at
+//! fault.
+
+mod common;
+
+use glam::DVec3;
+use sphlab::case::Case;
+use sphlab::run::{RunOutput, Session};
+
+/// A tank in space with the dam break's column (L = 0.146 m, 2L high, 4L long) at L/20, `depth`
+/// across, free-slip walls.
+fn narrow_dam_break(depth: f64, probes: &str) -> String {
+    format!(
+        r#"
+name = "dam_break_narrow"
+dimensions = 3
+description = "the Koshizuka & Oka dam break in a narrow tank"
+[fluid]
+density = 1000.0
+max_speed = 2.394
+[resolution]
+dx = 0.0073
+h_over_dx = 1.2
+[tank]
+width = 0.584
+depth = {depth}
+height = 0.6
+walls = "free_slip"
+[[fluid_block]]
+x = [0.0, 0.146]
+y = [0.0, {depth}]
+z = [0.0, 0.292]
+[effects.gravity]
+g = 9.81
+[effects.pressure]
+gamma = 7.0
+[effects.artificial_viscosity]
+alpha = 0.1
+[effects.density_diffusion]
+delta = 0.1
+[health]
+density_band = 0.3
+[time]
+end = 0.3
+cfl = 0.8
+output_interval = 0.005
+{probes}
+"#
+    )
+}
+
+fn parse(text: &str) -> Result<Case, String> {
+    Case::from_toml(text, &common::root().join("cases")).map_err(|e| e.to_string())
+}
+
+fn run_space(case: &Case, until: f64) -> RunOutput<DVec3> {
+    let out = Session::<DVec3>::set_up(case.clone()).run_to_end(until, &mut ());
+    assert_eq!(out.summary.failure, None, "{}", case.name());
+    out
+}
+
+/// A box of still water, 0.2 m deep, comes to rest within its first second, and its floor
+/// pressure is the hydrostatic ρ g H.
+#[test]
+fn still_water_in_space_settles_and_is_hydrostatic() {
+    let text = narrow_dam_break(0.1, "")
+        .replace("dx = 0.0073", "dx = 0.01")
+        .replace("x = [0.0, 0.146]", "x = [0.0, 0.2]")
+        .replace("width = 0.584", "width = 0.2")
+        .replace("z = [0.0, 0.292]", "z = [0.0, 0.2]")
+        .replace("end = 0.3", "end = 1.0")
+        + r#"
+[[probe]]
+name = "p_floor"
+kind = "pressure"
+at = [0.1, 0.05, 0.005]
+[[probe]]
+name = "surface"
+kind = "surface"
+x = 0.1
+y = 0.05
+"#;
+    let case = parse(&text).unwrap();
+    let out = run_space(&case, 1.0);
+    let depth: f64 = 0.2;
+    let scale = (9.81 * depth).sqrt();
+    let speeds: Vec<f64> = out.sim.fluid.vel.iter().map(|v| v.length()).collect();
+    let mean = common::mean(&speeds);
+    let fastest = common::max_speed(&out);
+    // The cubic lattice is not where water on walls rests in 3D (the layers next to a wall
+    // settle into the hollows of the wall's own lattice, up to a third of dx): the water
+    // moves as it settles, at 1.2% of sqrt(g H) on average after 0.25 s and 0.25% after 1 s
+    // (the plane's square lattice stays put, 0.01%). At rest here means below a tenth of the
+    // first figure, and no particle faster than 5% of sqrt(g H) (1.4% measured).
+    assert!(mean < 0.005 * scale, "mean speed {mean} m/s after 1 s");
+    assert!(
+        fastest < 0.05 * scale,
+        "fastest particle {fastest} m/s after 1 s"
+    );
+    let p = common::mean(&common::after(&out, "p_floor", 0.5));
+    let hydrostatic = 1000.0 * 9.81 * (depth - 0.005);
+    // The Shepard sum at a point half a spacing above the floor averages over a support of 2h:
+    // within 3% of ρ g (H − z) (0.5% measured).
+    assert!(
+        (p / hydrostatic - 1.0).abs() < 0.03,
+        "floor pressure {p:.1} Pa against ρ g (H − z) = {hydrostatic:.1} Pa"
+    );
+    let h = common::mean(&common::after(&out, "surface", 0.5));
+    // The surface gauge reads the 0.5 crossing of the fluid fraction: within dx/2 of the top.
+    assert!(
+        (h - depth).abs() < 0.5 * 0.01,
+        "surface at {h} m, water {depth} m deep"
+    );
+}
+
+/// The quasi-2D check: the dam break in a tank eight spacings deep (0.4 L) with free-slip side
+/// walls runs the plane's front within 0.05 L (z/L, before it reaches the far wall). Four
+/// spacings deep it leads by up to 0.06 L: the side walls then fill much of every kernel.
+#[test]
+fn a_narrow_tank_in_space_gives_the_planes_front() {
+    let front = "[[probe]]\nname = \"front\"\nkind = \"front\"\n";
+    let case = parse(&narrow_dam_break(8.0 * 0.0073, front)).unwrap();
+    let space = run_space(&case, 0.25);
+    let plane = common::run_case(&common::load("dam_break").with_dx(0.0073).unwrap(), 0.25);
+    let (a, b) = (
+        space.series.column("front").unwrap(),
+        plane.series.column("front").unwrap(),
+    );
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(a, b)| (a.1 - b.1).abs() / 0.146)
+        .fold(0.0, f64::max);
+    // 0.05 z/L is the issue's tolerance: a fifth of the 0.2-0.3 L by which instantaneous-release
+    // codes lead the experiments (cases/data/README.md), so a narrow 3D tank that met it would
+    // be indistinguishable from the plane against the data.
+    assert!(worst < 0.05, "fronts differ by up to {worst:.3} L");
+    assert!(
+        a.last().unwrap().1 > 2.5 * 0.146,
+        "the front has run: {:?}",
+        a.last()
+    );
+}
+
+#[test]
+fn what_exists_only_in_the_plane_is_refused_in_space() {
+    let base = narrow_dam_break(0.06, "");
+    for (edit, field) in [
+        (base.replace("depth = 0.06\n", ""), "tank.depth"),
+        (base.replace("z = [0.0, 0.292]\n", ""), "fluid_block[0].z"),
+        (
+            base.clone() + "[[plate]]\nfrom = [0.2, 0.0]\nto = [0.2, 0.1]\nthickness = 0.01\n",
+            "plate",
+        ),
+        (base.clone() + "[effects.air]\n", "effects.air"),
+        (
+            base.clone() + "[[probe]]\nname = \"b\"\nkind = \"bubble\"\n",
+            "probe[0].kind",
+        ),
+        (
+            base.clone() + "[[probe]]\nname = \"p\"\nkind = \"pressure\"\nat = [0.1, 0.01]\n",
+            "probe[0].at",
+        ),
+        (
+            base.clone() + "[[probe]]\nname = \"h\"\nkind = \"surface\"\nx = 0.1\n",
+            "probe[0].x",
+        ),
+        (
+            base.replace("y = [0.0, 0.06]", "y = [0.0, 0.07]"),
+            "fluid_block[0].y",
+        ),
+        (
+            base.replace("dimensions = 3", "dimensions = 4"),
+            "dimensions",
+        ),
+    ] {
+        let e = parse(&edit).expect_err(field);
+        assert!(e.contains(field), "{field}: {e}");
+    }
+    // And the plane refuses what only space has.
+    let plane = common::edited_text("dam_break", |t| {
+        t.replace("width = 0.584\n", "width = 0.584\ndepth = 0.1\n")
+    });
+    let e = parse(&plane).unwrap_err();
+    assert!(
+        e.contains("tank.depth") && e.contains("dimensions = 3"),
+        "{e}"
+    );
+}
+
+/// The shipped MARIN case sets up as the reference describes it: the column's water, the box
+/// as wall particles, and the reservoir gauge reading the column's height at t = 0.
+#[test]
+fn the_marin_case_sets_up_its_column_and_box() {
+    let case = common::load("dam_break_3d");
+    let session = Session::<DVec3>::set_up(case.clone());
+    let sim = session.sim();
+    let dx = case.dx();
+    let volume = sim.fluid.len() as f64 * dx * dx * dx;
+    // 1.228 x 1 x 0.55 m on the tank's lattice: within a layer of dx on the column's ends.
+    let column = 1.228 * 1.0 * 0.55;
+    assert!(
+        (volume / column - 1.0).abs() < dx / 1.228,
+        "{volume} m³ of water for a {column} m³ column"
+    );
+    let in_box = |p: &DVec3| {
+        (0.6635..0.8245).contains(&p.x)
+            && (0.2985..0.7015).contains(&p.y)
+            && (0.0..0.161).contains(&p.z)
+    };
+    let box_particles = sim.walls.pos.iter().filter(|p| in_box(p)).count();
+    let expected = (0.161 / dx).round() * (0.403 / dx).round() * (0.161 / dx).round();
+    assert_eq!(box_particles as f64, expected);
+    let h = session.series().values[0][0];
+    assert!(
+        (h - 0.55).abs() < 0.5 * dx,
+        "reservoir gauge {h} m at t = 0"
+    );
+}
