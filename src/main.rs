@@ -426,7 +426,6 @@ fn main() -> ExitCode {
             threads,
             framing,
         } => load_case(&case, dx)
-            .and_then(|case| in_plane(case, "render"))
             .and_then(|case| {
                 let opts = framing.render_options(&case, &width, framing.until, out);
                 Ok((case, opts.map_err(bad)?))
@@ -836,7 +835,17 @@ fn render(case: &Case, opts: &RenderOptions, threads: Option<&str>) -> Result<Ex
     let _held = hold_folder(&opts.out, true)?;
     announce(case, opts.until, pool.current_num_threads());
     let mut bar = Progress::new(opts.until);
-    let rendered = pool.install(|| pipeline::render(case, opts, &mut bar));
+    let rendered = if case.spec.dimensions == 3 {
+        if opts.view == sphlab::render::frame::View::Outline {
+            return Err(bad(
+                "--view outline: a side view of a case in space is drawn as particles, for now"
+                    .to_string(),
+            ));
+        }
+        pool.install(|| pipeline::render::<DVec3>(case, opts, &mut bar))
+    } else {
+        pool.install(|| pipeline::render::<glam::DVec2>(case, opts, &mut bar))
+    };
     bar.finish();
     let rendered = rendered.map_err(|e| (1, e))?;
     report(&rendered.summary);

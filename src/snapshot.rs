@@ -47,6 +47,9 @@ impl Scene {
 pub trait Seen: Probing {
     fn scene(case: &Case, sim: &Simulation<Self>) -> Scene;
     fn take(scene: &Arc<Scene>, sim: &Simulation<Self>) -> Snapshot;
+    /// The snapshot with the fluid fraction that draws the free surface (in the plane only,
+    /// for now: a side view of space is drawn as particles).
+    fn with_surface(snap: Snapshot, sim: &Simulation<Self>) -> Snapshot;
 }
 
 impl Seen for DVec2 {
@@ -55,6 +58,9 @@ impl Seen for DVec2 {
     }
     fn take(scene: &Arc<Scene>, sim: &Simulation) -> Snapshot {
         Snapshot::take(scene, sim)
+    }
+    fn with_surface(snap: Snapshot, sim: &Simulation) -> Snapshot {
+        snap.with_surface(sim)
     }
 }
 
@@ -98,6 +104,9 @@ impl Seen for DVec3 {
             free_bodies: Vec::new(),
             depth: f.pos.iter().map(|p| p.y).collect(),
         }
+    }
+    fn with_surface(snap: Snapshot, _: &Simulation<DVec3>) -> Snapshot {
+        snap
     }
 }
 

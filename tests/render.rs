@@ -748,7 +748,7 @@ fn the_render_pipeline_runs_in_process() {
     let opts =
         RenderOptions::parse(&case, "0.05,0", "pressure", "400", None, Some(dir.clone())).unwrap();
     assert_eq!(opts.times, [0.0, 0.05]);
-    let rendered = render(&case, &opts, ()).unwrap();
+    let rendered = render::<glam::DVec2>(&case, &opts, ()).unwrap();
     assert_eq!(rendered.summary.failure, None);
     assert!((rendered.summary.sim_seconds - 0.05).abs() < 1e-12);
     for f in [

@@ -218,3 +218,48 @@ fn the_marin_case_sets_up_its_column_and_box() {
         "reservoir gauge {h} m at t = 0"
     );
 }
+
+/// The MARIN dam break against Kleefsman et al.'s measurements, at the coarsest of the case's
+/// resolutions (dx = 0.055 m, 10 layers of water, 4 000 particles): the water heights at the
+/// three gauges over 0-6 s, and the front's arrival on the box (P1).
+#[test]
+fn the_marin_dam_break_follows_the_measured_heights() {
+    use sphlab::theory::experiments::interpolate;
+    let case = common::load("dam_break_3d").with_dx(0.055).unwrap();
+    let out = run_space(&case, 6.0);
+    let data = |probe: &str| {
+        case.references
+            .iter()
+            .find(|r| r.probe == probe)
+            .expect("the case compares this probe")
+            .si_points()
+    };
+    for gauge in ["h_x2.638", "h_x1.488", "h_x0.992"] {
+        let measured = data(gauge);
+        let run = out.series.column(gauge).unwrap();
+        // A dry gauge (no crossing) reads NaN: no water, height 0. The data start 22 µs after
+        // release: the sample at t = 0 has none to compare with.
+        let errors: Vec<f64> = run
+            .iter()
+            .filter_map(|&(t, h)| {
+                Some((if h.is_nan() { 0.0 } else { h }) - interpolate(&measured, t)?)
+            })
+            .collect();
+        assert!(errors.len() > 590, "{} samples compared", errors.len());
+        let rms = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
+        // Measured 0.041-0.055 m at dx = 0.055 and 0.041-0.052 m at 0.0275 (no-slip walls hold
+        // the flow back at these resolutions: the reservoir drains late by up to 0.05 m at 2.5
+        // s). 0.07 m is a tenth of the gauges' range over the run plus that lag: the test
+        // guards the 3D solver against breaking, not the agreement the issue aims at (0.03 m).
+        assert!(rms < 0.07, "{gauge}: RMS {rms:.4} m over 0-6 s");
+    }
+    let arrival = |series: &[(f64, f64)]| series.iter().find(|p| p.1 > 1000.0).map(|p| p.0);
+    let measured = arrival(&data("P1")).unwrap();
+    let simulated = arrival(&out.series.column("P1").unwrap()).expect("the front reaches P1");
+    // The front reaches the box 0.394 s after release in the experiment, 0.50 s here (0.47 s at
+    // dx = 0.0275): the no-slip walls' lag again; within 0.15 s.
+    assert!(
+        (simulated - measured).abs() < 0.15,
+        "P1 first above 1 kPa at {simulated} s, measured {measured} s"
+    );
+}

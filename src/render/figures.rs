@@ -39,6 +39,9 @@ pub const CHART_HEIGHT: u32 = 560;
 
 /// Every chart the case's probes allow.
 pub fn figures(case: &Case, series: &ProbeSeries) -> Vec<Figure> {
+    if case.spec.dimensions == 3 {
+        return space_figures(case, series);
+    }
     let mut out = Vec::new();
     if !case.spec.bodies.is_empty() {
         out.extend(bodies(case, series));
@@ -61,6 +64,76 @@ pub fn figures(case: &Case, series: &ProbeSeries) -> Vec<Figure> {
                 .into_iter()
                 .filter(|f| f.file == "forces.png"),
         );
+    }
+    out
+}
+
+/// Most markers a dataset draws: a measurement sampled every millisecond draws as a band
+/// otherwise.
+const MAX_MARKERS: usize = 150;
+
+/// A case in space, in SI units: `heights.png` (the gauges, m against s) and `pressures.png`
+/// (Pa against s), each probe with its datasets, and `pressure_NAME.png` for each pressure
+/// probe that has data.
+fn space_figures(case: &Case, series: &ProbeSeries) -> Vec<Figure> {
+    let panel = |kind: ProbeKind| -> Vec<Series> {
+        let mut lines = Vec::new();
+        let probes = case.spec.probes.iter().filter(|p| p.kind == kind);
+        for (k, p) in probes.enumerate() {
+            let Some(column) = series.column(&p.name) else {
+                continue;
+            };
+            lines.push(Series {
+                label: sim_label(case, &p.name),
+                points: column,
+                mark: Mark::Line,
+                color: sim_color(k),
+            });
+            for mut d in datasets(case, &p.name, k, |t, v| (t, v)) {
+                let step = d.points.len().div_ceil(MAX_MARKERS).max(1);
+                d.points = d.points.into_iter().step_by(step).collect();
+                d.label = format!("{} ({})", d.label, p.name);
+                lines.push(d);
+            }
+        }
+        lines
+    };
+    let figure = |file: String, title: String, y_label: &str, series: Vec<Series>| Figure {
+        file,
+        chart: Chart {
+            title,
+            x_label: "t [s]".into(),
+            y_label: y_label.into(),
+            series,
+            ..Chart::default()
+        },
+    };
+    let mut out = Vec::new();
+    let heights = panel(ProbeKind::Surface);
+    if !heights.is_empty() {
+        let title = format!("Water heights, {}", case.name());
+        out.push(figure("heights.png".into(), title, "h [m]", heights));
+    }
+    let pressures = panel(ProbeKind::Pressure);
+    for sensor in pressures.iter().filter(|s| s.mark != Mark::Line) {
+        // The sensor's own line and its data, alone.
+        let name = sensor
+            .label
+            .rsplit('(')
+            .next()
+            .unwrap_or_default()
+            .trim_end_matches(')');
+        let own: Vec<Series> = pressures
+            .iter()
+            .filter(|s| s.label.contains(&format!("({name})")) || s.label == sim_label(case, name))
+            .cloned()
+            .collect();
+        let title = format!("Pressure {name}, {}", case.name());
+        out.push(figure(format!("pressure_{name}.png"), title, "p [Pa]", own));
+    }
+    if !pressures.is_empty() {
+        let title = format!("Pressures, {}", case.name());
+        out.push(figure("pressures.png".into(), title, "p [Pa]", pressures));
     }
     out
 }

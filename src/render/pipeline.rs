@@ -8,7 +8,7 @@ use super::{ColorRange, Field, chart, figures, frame_file_name, save_png};
 use crate::case::Case;
 use crate::output::{RunSummary, write_results};
 use crate::run::{Observer, Session};
-use crate::snapshot::{Scene, Snapshot};
+use crate::snapshot::{Scene, Seen, Snapshot};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -187,17 +187,17 @@ impl Snapshots {
     }
 }
 
-impl Observer for Snapshots {
+impl<V: Seen> Observer<V> for Snapshots {
     fn times(&self) -> Vec<f64> {
         self.times.clone()
     }
-    fn observe(&mut self, s: &Session) -> Result<(), String> {
+    fn observe(&mut self, s: &Session<V>) -> Result<(), String> {
         let scene = self
             .scene
-            .get_or_insert_with(|| Arc::new(Scene::new(s.case(), s.sim())));
-        let snap = Snapshot::take(scene, s.sim());
+            .get_or_insert_with(|| Arc::new(V::scene(s.case(), s.sim())));
+        let snap = V::take(scene, s.sim());
         self.snaps.push(if self.surface {
-            snap.with_surface(s.sim())
+            V::with_surface(snap, s.sim())
         } else {
             snap
         });
@@ -209,17 +209,17 @@ impl Observer for Snapshots {
 /// sequence and the charts into `opts.out`, and writes probes.csv and run.json. A run stopped
 /// early (a health check, Ctrl-C) still draws what it reached; its summary says why. Errors are
 /// files that could not be written.
-pub fn render(
+pub fn render<V: Seen>(
     case: &Case,
     opts: &RenderOptions,
-    progress: impl Observer,
+    progress: impl Observer<V>,
 ) -> Result<Rendered, String> {
     let io = |path: &Path, e: std::io::Error| format!("cannot write {}: {e}", path.display());
     std::fs::create_dir_all(&opts.out).map_err(|e| io(&opts.out, e))?;
     // With air particles the interface is drawn over the water, so the frames need it too.
     let surface = opts.view == View::Outline || case.spec.effects.air.is_some();
     let mut snapshots = Snapshots::at(&opts.times, surface);
-    let mut session = Session::start(case.clone());
+    let mut session = Session::<V>::set_up(case.clone());
     let stop = session.run_to(opts.until, &mut (progress, &mut snapshots));
     let snaps = snapshots.snaps;
     let style = opts.style(ColorRange::of(opts.field, &snaps));
