@@ -734,6 +734,13 @@ fn run(
 ) -> Result<ExitCode, Failure> {
     let case = load_case(case_arg, dx)?;
     positive_seconds("--checkpoint-every", checkpoint_every).map_err(bad)?;
+    if case.spec.dimensions == 3 && checkpoint_every.is_some() {
+        return Err(bad(
+            "--checkpoint-every: checkpoints hold runs in the plane only, for now; a run in space \
+             keeps its probes.csv up to date as it goes"
+                .to_string(),
+        ));
+    }
     let until = until.unwrap_or(case.spec.time.end);
     case.check_until("--until", until).map_err(bad)?;
     let out = out.unwrap_or_else(|| Path::new("out").join(case.name()));
@@ -746,13 +753,6 @@ fn run(
     }
     announce(&case, until, pool.current_num_threads());
     let driven = if case.spec.dimensions == 3 {
-        if checkpoint_every.is_some() {
-            return Err(bad(
-                "--checkpoint-every: checkpoints hold runs in the plane only, for now; a run in \
-                 space keeps its probes.csv up to date as it goes"
-                    .to_string(),
-            ));
-        }
         let start = || Ok(Session::<DVec3>::set_up(case.clone()));
         drive(&pool, start, until, &out, None, &mut writer)?
     } else {

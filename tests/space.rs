@@ -263,3 +263,37 @@ fn the_marin_dam_break_follows_the_measured_heights() {
         "P1 first above 1 kPa at {simulated} s, measured {measured} s"
     );
 }
+
+/// What takes cases in the plane only says so, before it writes anything.
+#[test]
+fn commands_that_take_the_plane_only_refuse_a_case_in_space_with_one_line() {
+    let dir = common::scratch("space_refusals");
+    let out = dir.join("run");
+    let out = out.to_str().unwrap();
+    for (args, says) in [
+        (
+            vec![
+                "run",
+                "dam_break_3d",
+                "--checkpoint-every",
+                "1",
+                "--out",
+                out,
+            ],
+            "checkpoints hold runs in the plane only",
+        ),
+        (
+            vec!["bench", "dam_break_3d"],
+            "bench takes cases in the plane only",
+        ),
+        (
+            vec!["study", "dam_break_3d", "--out", out],
+            "study takes cases in the plane only",
+        ),
+    ] {
+        let (code, _, stderr) = common::sphlab(&args);
+        assert_eq!(code, 2, "{args:?}: {stderr}");
+        assert!(stderr.contains(says), "{args:?}: {stderr}");
+        assert!(!dir.join("run").exists(), "{args:?} wrote its folder");
+    }
+}
