@@ -337,20 +337,23 @@ fn invalid(field: impl Into<String>, message: impl Into<String>) -> Invalid {
 }
 
 fn check_rect(field: &str, r: &schema::RectSpec, width: f64, height: f64) -> Result<(), Invalid> {
-    for (axis, [lo, hi], top) in [("x", r.x, width), ("y", r.y, height)] {
-        let f = format!("{field}.{axis}");
-        if !(lo.is_finite() && hi.is_finite()) || lo >= hi {
-            return Err(invalid(
-                f,
-                format!("needs [min, max] with min < max, got [{lo}, {hi}]"),
-            ));
-        }
-        if lo < 0.0 || hi > top + 1e-12 {
-            return Err(invalid(
-                f,
-                format!("[{lo}, {hi}] lies outside the tank, which spans [0, {top}]"),
-            ));
-        }
+    check_extent(&format!("{field}.x"), r.x, width)?;
+    check_extent(&format!("{field}.y"), r.y, height)
+}
+
+/// One extent [lo, hi] of a rectangle or box (the field `field`): ordered, inside [0, top].
+fn check_extent(field: &str, [lo, hi]: [f64; 2], top: f64) -> Result<(), Invalid> {
+    if !(lo.is_finite() && hi.is_finite()) || lo >= hi {
+        return Err(invalid(
+            field,
+            format!("needs [min, max] with min < max, got [{lo}, {hi}]"),
+        ));
+    }
+    if lo < 0.0 || hi > top + 1e-12 {
+        return Err(invalid(
+            field,
+            format!("[{lo}, {hi}] lies outside the tank, which spans [0, {top}]"),
+        ));
     }
     Ok(())
 }

@@ -207,20 +207,8 @@ pub fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
                 "a box in space needs [z_min, z_max] (z is up; y runs across)",
             ));
         };
-        for (axis, [lo, hi], top) in [("x", b.x, size.x), ("y", b.y, size.y), ("z", z, size.z)] {
-            let f = format!("{field}.{axis}");
-            if !(lo.is_finite() && hi.is_finite()) || lo >= hi {
-                return Err(invalid(
-                    f,
-                    format!("needs [min, max] with min < max, got [{lo}, {hi}]"),
-                ));
-            }
-            if lo < 0.0 || hi > top + 1e-12 {
-                return Err(invalid(
-                    f,
-                    format!("[{lo}, {hi}] lies outside the tank, which spans [0, {top}]"),
-                ));
-            }
+        for (axis, extent, top) in [("x", b.x, size.x), ("y", b.y, size.y), ("z", z, size.z)] {
+            super::check_extent(&format!("{field}.{axis}"), extent, top)?;
         }
         Ok(boxed(b))
     };

@@ -643,8 +643,9 @@ const DEPTH_FADE: f64 = 0.6;
 /// Particles as discs of diameter dx, coloured by the style's field; a side view of a run in
 /// space slab by slab from the back, farther particles paler, so that the near ones hide them.
 fn draw_particles(pixmap: &mut Pixmap, snap: &Snapshot, layout: &SceneLayout, style: &FrameStyle) {
+    let values = style.field.values(snap);
     if snap.depth.is_empty() {
-        return draw_particles_in(pixmap, snap, layout, style, &|_| true, 0.0);
+        return draw_particles_in(pixmap, snap, &values, layout, style, &|_| true, 0.0);
     }
     let (near, far) = snap
         .depth
@@ -659,6 +660,7 @@ fn draw_particles(pixmap: &mut Pixmap, snap: &Snapshot, layout: &SceneLayout, st
         draw_particles_in(
             pixmap,
             snap,
+            &values,
             layout,
             style,
             &|i| slab(snap.depth[i]) == k,
@@ -667,10 +669,12 @@ fn draw_particles(pixmap: &mut Pixmap, snap: &Snapshot, layout: &SceneLayout, st
     }
 }
 
-/// The particles `chosen` picks, their colours faded by `fade` towards white.
+/// The particles `chosen` picks, coloured by their `values` of the style's field and faded by
+/// `fade` towards white.
 fn draw_particles_in(
     pixmap: &mut Pixmap,
     snap: &Snapshot,
+    values: &[f64],
     layout: &SceneLayout,
     style: &FrameStyle,
     chosen: &dyn Fn(usize) -> bool,
@@ -680,7 +684,7 @@ fn draw_particles_in(
     let mut levels: Vec<PathBuilder> = (0..256).map(|_| PathBuilder::new()).collect();
     let radius = (0.5 * snap.scene.dx as f32 * layout.scale).max(0.5);
     let (right, bottom) = (layout.width + radius, layout.height + radius);
-    for (i, (p, v)) in snap.pos.iter().zip(style.field.values(snap)).enumerate() {
+    for (i, (p, &v)) in snap.pos.iter().zip(values).enumerate() {
         let (x, y) = layout.to_pixel(p.x, p.y);
         if x < -radius || x > right || y < -radius || y > bottom || !chosen(i) {
             continue;
