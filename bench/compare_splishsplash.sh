@@ -1,18 +1,27 @@
 #!/bin/bash
 # Side-by-side timing on this machine, in one session: SPlisHSPlasH (its PyPI wheel, WCSPH and
-# DFSPH) and `sphlab run` on the 2D Koshizuka & Oka dam break at the same spacing dx = L/N, to the
-# same time, on the same number of threads. Not part of CI: it installs a Python package and takes
-# several minutes (at N = 80 on 2 cores: SPlisHSPlasH WCSPH ~70-80 s, DFSPH ~14-16 s, sphlab ~25 s).
+# DFSPH) and `sphlab run` on the same case at the same spacing, to the same time, on the same
+# number of threads. Two cases (CASE):
+#   dam_break (default): the 2D Koshizuka & Oka dam break, dx = L/N (cases/dam_break.toml);
+#   dam_break_3d: the 3D MARIN dam break with a box, SPHERIC Test 2 (cases/dam_break_3d.toml), dx = DX.
+# Not part of CI: it installs a Python package and takes several minutes (2D at N = 80 on 2 cores:
+# SPlisHSPlasH WCSPH ~70-80 s, DFSPH ~14-16 s, sphlab ~25 s).
 #
-# usage: bench/compare_splishsplash.sh [OUTDIR]        (default OUTDIR: out/compare_splishsplash)
-# env:   N=80 (dx = 0.146/N)  TEND=0.4  THREADS=2  METHODS="0 4" (0 = WCSPH, 4 = DFSPH, "" = none)
+# usage: bench/compare_splishsplash.sh [OUTDIR]        (default OUTDIR: out/compare_splishsplash,
+#                                                      out/compare_splishsplash_3d for CASE=dam_break_3d)
+# env:   CASE=dam_break | dam_break_3d
+#        N=80 (2D: dx = 0.146/N)  DX=0.055 (3D: the spacing; 3,960 water particles, 0.04: 10,500)
+#        TEND=0.4 (2D) / 2.0 (3D)  THREADS=2  METHODS="0 4" (0 = WCSPH, 4 = DFSPH, "" = none)
 #        SPLASH_VENV=.peers/venv_splash (created on first use; .peers/ is ignored by git)
-#        SKIP_SPHLAB=1 to time only the peer
+#        SKIP_SPHLAB=1 to time only the peer; SKIP_BUILD=1 to use ./target/release/sphlab as it is
+#        (no cargo build)
 #        OMP_WAIT_POLICY=PASSIVE on a busy machine (passed through to SPlisHSPlasH; see below)
 #
 # Installs pysplishsplash 2.19.0 + numpy into SPLASH_VENV if it is not there (no compilation),
 # as ../shared/peers/setup_splishsplash.sh does; runs the peer with bench/splishsplash/run_splash.py
-# (a copy of ../shared/peers/run_splash.py, see its header). Times reported:
+# (2D; a copy of ../shared/peers/run_splash.py, see its header) or bench/splishsplash/run_marin.py
+# (3D; written for sphlab on its model: sphlab's water lattice, axes (x, y, z) -> (x, z, y), see its
+# docstring). Times reported:
 #   process: the whole command, start to exit (both codes: set-up, stepping, output);
 #   stepping: SPlisHSPlasH's steps 2..n (what ../shared/notes/peers.md reports: boundary set-up
 #             and step 1 excluded, its per-step Python callback included); sphlab's run.json
@@ -20,9 +29,13 @@
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 cd "$ROOT"
-OUT=${1:-out/compare_splishsplash}
+CASE=${CASE:-dam_break}
+case "$CASE" in
+    dam_break) OUT=${1:-out/compare_splishsplash}; TEND=${TEND:-0.4} ;;
+    dam_break_3d) OUT=${1:-out/compare_splishsplash_3d}; TEND=${TEND:-2.0} ;;
+    *) echo "error: CASE must be dam_break or dam_break_3d, not '$CASE'" >&2; exit 2 ;;
+esac
 N=${N:-80}
-TEND=${TEND:-0.4}
 THREADS=${THREADS:-2}
 METHODS=${METHODS-0 4}
 V=${SPLASH_VENV:-.peers/venv_splash}
@@ -62,14 +75,24 @@ if python3 -c "import sys; sys.exit(0 if float('$LOAD') > 0.5 else 1)" 2>/dev/nu
          "instead of 0.14 M particle-steps/s at N = 40 at load 4.8)" >&2
 fi
 
-DX=$(python3 -c "print(round(0.146 / $N, 9))")
-echo "dam break, dx = L/$N = $DX m, to t = $TEND s, $THREADS threads; results in $OUT" >&2
+if [ "$CASE" = dam_break ]; then
+    DX=$(python3 -c "print(round(0.146 / $N, 9))")
+    echo "dam break, dx = L/$N = $DX m, to t = $TEND s, $THREADS threads; results in $OUT" >&2
+else
+    DX=${DX:-0.055}
+    echo "MARIN dam break 3D, dx = $DX m, to t = $TEND s, $THREADS threads; results in $OUT" >&2
+fi
 
 if [ -z "${SKIP_SPHLAB:-}" ]; then
-    cargo build --release --quiet
-    echo "sphlab run dam_break --dx $DX --until $TEND --threads $THREADS" >&2
+    if [ -z "${SKIP_BUILD:-}" ]; then
+        cargo build --release --quiet
+    elif [ ! -x ./target/release/sphlab ]; then
+        echo "error: SKIP_BUILD is set but ./target/release/sphlab does not exist" >&2
+        exit 1
+    fi
+    echo "sphlab run $CASE --dx $DX --until $TEND --threads $THREADS" >&2
     t0=$(now)
-    ./target/release/sphlab run dam_break --dx "$DX" --until "$TEND" --threads "$THREADS" \
+    ./target/release/sphlab run "$CASE" --dx "$DX" --until "$TEND" --threads "$THREADS" \
         --out "$OUT/sphlab"
     t1=$(now)
     python3 -c "print($t1 - $t0)" > "$OUT/sphlab/process_seconds"
@@ -77,21 +100,28 @@ fi
 
 for M in $METHODS; do
     name=$([ "$M" = 0 ] && echo wcsph || echo dfsph)
-    echo "SPlisHSPlasH method $M ($name), N = $N, OMP_NUM_THREADS=$THREADS" \
+    if [ "$CASE" = dam_break ]; then
+        script=bench/splishsplash/run_splash.py; res=(--N "$N"); what="N = $N"
+    else
+        script=bench/splishsplash/run_marin.py; res=(--dx "$DX"); what="dx = $DX"
+    fi
+    echo "SPlisHSPlasH method $M ($name), $what, OMP_NUM_THREADS=$THREADS" \
          "OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-(default)}" >&2
     t0=$(now)
-    LD_PRELOAD="$(preload)" OMP_NUM_THREADS=$THREADS "$V/bin/python" bench/splishsplash/run_splash.py \
-        --method "$M" --N "$N" --tend "$TEND" --out "$OUT/splash_$name" > "$OUT/splash_$name.log" 2>&1 \
+    LD_PRELOAD="$(preload)" OMP_NUM_THREADS=$THREADS "$V/bin/python" "$script" \
+        --method "$M" "${res[@]}" --tend "$TEND" --out "$OUT/splash_$name" > "$OUT/splash_$name.log" 2>&1 \
         || { echo "error: SPlisHSPlasH $name failed, see $OUT/splash_$name.log" >&2; exit 1; }
     t1=$(now)
     python3 -c "print($t1 - $t0)" > "$OUT/splash_$name/process_seconds"
 done
 
-python3 - "$OUT" "$LOAD" "$(cut -d' ' -f1 /proc/loadavg 2>/dev/null || echo '?')" <<'PY' | tee "$OUT/summary.txt"
+python3 - "$OUT" "$LOAD" "$(cut -d' ' -f1 /proc/loadavg 2>/dev/null || echo '?')" "$CASE" "$DX" "$TEND" "$THREADS" <<'PY' | tee "$OUT/summary.txt"
 import json, os, sys
 out = sys.argv[1]
+print("%s, dx = %s m, to t = %s s, %s threads" % tuple(sys.argv[4:8]))
 print("load average before %s, after %s; OMP_WAIT_POLICY=%s"
       % (sys.argv[2], sys.argv[3], os.environ.get("OMP_WAIT_POLICY", "(default)")))
+notes = []
 rows = []
 def read(p):
     return float(open(p).read())
@@ -107,6 +137,11 @@ for name in ("wcsph", "dfsph"):
         rows.append(("SPlisHSPlasH %s (f32)" % name.upper(), i["n_fluid"], i["n_boundary"],
                      i["n_steps"], read(os.path.join(d, "process_seconds")), i["wall_steps_2_to_n"],
                      i["t_end"]))
+        if "callback_seconds" in i:   # run_marin.py: the gauges' share of the stepping time
+            notes.append("SPlisHSPlasH %s: %.1f s of its stepping is the Python callback (gauges)%s"
+                         % (name.upper(), i["callback_seconds"],
+                            "; mean DFSPH iterations %.1f (max %d), divergence %.1f"
+                            % (i["iters_mean"], i["iters_max"], i["itersV_mean"]) if "iters_mean" in i else ""))
 print("%-24s %7s %6s %7s %10s %10s %8s %12s" % ("code", "fluid", "walls", "steps", "process s",
                                             "stepping s", "t end", "Mpart-st/s"))
 for name, nf, nw, st, proc, stepping, tend in rows:
@@ -120,4 +155,6 @@ if base:
         # sphlab's whole command.
         print("%s time / sphlab time: process %.2f, stepping %.2f, %s stepping / sphlab process %.2f"
               % (r[0], r[4] / b[4], r[5] / b[5], r[0].split(" (")[0], r[5] / b[4]))
+for n in notes:
+    print(n)
 PY

@@ -13,8 +13,9 @@
 use crate::case::Case;
 use crate::health::Health;
 use crate::output::write_atomic;
-use crate::probes::ProbeSet;
+use crate::probes::Probing;
 use crate::run::{Session, Stop};
+use crate::sph::space::Vector;
 use crate::sph::{Phase, PhaseTimes, Simulation, SolverState};
 use crate::util::args::{parse_count, parse_dx_list, parse_threads};
 use crate::util::stats::{fit_power_law, median};
@@ -101,13 +102,19 @@ impl Options {
     }
 }
 
-/// Spacings giving about [`DEFAULT_SIZES`] fluid particles: dx = sqrt(fluid area / N), rounded
-/// to 3 significant digits (dam_break: 0.00292, 0.00146, 0.00073, i.e. L/50, L/100, L/200).
+/// Spacings giving about [`DEFAULT_SIZES`] fluid particles: dx = sqrt(fluid area / N) in the
+/// plane, cbrt(fluid volume / N) in space, rounded to 3 significant digits (dam_break: 0.00292,
+/// 0.00146, 0.00073, i.e. L/50, L/100, L/200; dam_break_3d: 0.0524, 0.033, 0.0208).
 pub fn default_dx_list(case: &Case) -> Vec<f64> {
-    let area = case.spec.fluid_area();
+    let spec = &case.spec;
+    let (size, dims) = if spec.dimensions == 3 {
+        (spec.fluid_volume(), 3.0)
+    } else {
+        (spec.fluid_area(), 2.0)
+    };
     DEFAULT_SIZES
         .iter()
-        .map(|n| round_sig((area / n).sqrt(), 3))
+        .map(|n| round_sig((size / n).powf(1.0 / dims), 3))
         .collect()
 }
 
@@ -212,6 +219,8 @@ pub struct Memory {
     pub solver_scratch_bytes: usize,
     pub solver_bytes: usize,
     pub solver_bytes_per_fluid_particle: f64,
+    /// The same over fluid and wall particles together (walls outnumber the water in space).
+    pub solver_bytes_per_particle: f64,
     /// VmRSS after the measured steps minus VmRSS before the build.
     pub rss_growth_bytes: Option<i64>,
     pub rss_growth_bytes_per_fluid_particle: Option<f64>,
@@ -296,6 +305,8 @@ pub struct Efficiency {
 #[derive(Clone, Debug, Serialize)]
 pub struct Report {
     pub case: String,
+    /// 2 in the plane, 3 in space.
+    pub dimensions: usize,
     pub case_file: String,
     pub version: String,
     /// Cores the process may use (std::thread::available_parallelism).
@@ -306,8 +317,20 @@ pub struct Report {
     pub parallel_efficiency: Vec<Efficiency>,
 }
 
-/// Runs every configuration; `log` hears what is being measured.
+/// Runs every configuration in the case's dimension; `log` hears what is being measured.
 pub fn run(
+    case: &Case,
+    opts: &Options,
+    log: impl FnMut(&str) + Send,
+) -> Result<Report, (u8, String)> {
+    if case.spec.dimensions == 3 {
+        run_in::<glam::DVec3>(case, opts, log)
+    } else {
+        run_in::<glam::DVec2>(case, opts, log)
+    }
+}
+
+fn run_in<V: Probing>(
     case: &Case,
     opts: &Options,
     mut log: impl FnMut(&str) + Send,
@@ -336,13 +359,13 @@ pub fn run(
             let pool = pools.iter().max_by_key(|p| p.current_num_threads());
             Some(
                 pool.expect("at least one thread count")
-                    .install(|| developed(&case, opts.from))?,
+                    .install(|| developed::<V>(&case, opts.from))?,
             )
         } else {
             None
         };
         for pool in &pools {
-            configs.push(pool.install(|| measure(&case, opts, start.as_ref(), &mut log))?);
+            configs.push(pool.install(|| measure::<V>(&case, opts, start.as_ref(), &mut log))?);
         }
     }
     let exponents = opts
@@ -391,6 +414,7 @@ pub fn run(
     }
     Ok(Report {
         case: case.name().to_string(),
+        dimensions: V::DIM,
         case_file: case.path.display().to_string(),
         version: env!("CARGO_PKG_VERSION").to_string(),
         cpus: std::thread::available_parallelism().map_or(0, |n| n.get()),
@@ -404,8 +428,8 @@ pub fn run(
 }
 
 /// The case's state at time `t`, after a healthy run there.
-fn developed(case: &Case, t: f64) -> Result<SolverState, (u8, String)> {
-    let mut session = Session::start(case.clone());
+fn developed<V: Probing>(case: &Case, t: f64) -> Result<SolverState<V>, (u8, String)> {
+    let mut session = Session::<V>::set_up(case.clone());
     match session.run_to(t, &mut ()) {
         Stop::Failed(m) => Err((1, format!("{}: {m}", case.name()))),
         _ => Ok(session.sim().save()),
@@ -414,17 +438,17 @@ fn developed(case: &Case, t: f64) -> Result<SolverState, (u8, String)> {
 
 /// Builds the case (from `start` if given), warms up, times the measured steps, then the
 /// probes, and takes stock of the memory. Runs on the current rayon pool.
-fn measure(
+fn measure<V: Probing>(
     case: &Case,
     opts: &Options,
-    start: Option<&SolverState>,
+    start: Option<&SolverState<V>>,
     log: &mut impl FnMut(&str),
 ) -> Result<Config, (u8, String)> {
     release_free_memory();
     let rss_before = sys::status_bytes("VmRSS");
     // Linux: writing 5 to clear_refs resets VmHWM to the current RSS.
     let peak_reset = std::fs::write("/proc/self/clear_refs", "5").is_ok();
-    let mut sim = case.build();
+    let mut sim = V::set_up(case);
     if let Some(state) = start {
         sim.restore(state.clone()).map_err(|e| (1, e))?;
     }
@@ -492,6 +516,7 @@ fn measure(
         solver_scratch_bytes: solver.scratch,
         solver_bytes: solver.total(),
         solver_bytes_per_fluid_particle: solver.total() as f64 / n as f64,
+        solver_bytes_per_particle: solver.total() as f64 / (n + sim.walls.len()) as f64,
         rss_growth_bytes: rss_growth,
         rss_growth_bytes_per_fluid_particle: rss_growth.map(per_particle),
         peak_rss_growth_bytes: peak_growth,
@@ -537,14 +562,19 @@ fn measure(
 }
 
 /// Times one probe sample and one health check (the median of a few of each).
-fn time_probes(case: &Case, sim: &Simulation, health: &Health, dt_mean: f64) -> Probes {
+fn time_probes<V: Probing>(
+    case: &Case,
+    sim: &Simulation<V>,
+    health: &Health<V>,
+    dt_mean: f64,
+) -> Probes {
     const REPEATS: usize = 5;
-    let set = ProbeSet::from_case(case);
+    let set = V::probes(case);
     let mut sample = Vec::new();
     let mut check = Vec::new();
     for _ in 0..REPEATS {
         let started = Instant::now();
-        std::hint::black_box(set.sample(sim));
+        std::hint::black_box(V::sample(&set, sim));
         sample.push(started.elapsed().as_secs_f64());
         let started = Instant::now();
         std::hint::black_box(health.check(sim)).ok();
@@ -555,7 +585,7 @@ fn time_probes(case: &Case, sim: &Simulation, health: &Health, dt_mean: f64) -> 
     let output_interval = case.spec.time.output_interval;
     let steps_per_sample = (output_interval / dt_mean).max(1.0);
     Probes {
-        count: set.probes.len(),
+        count: V::probe_names(&set).len(),
         seconds_per_sample,
         health_seconds_per_check,
         output_interval,
@@ -566,7 +596,7 @@ fn time_probes(case: &Case, sim: &Simulation, health: &Health, dt_mean: f64) -> 
 
 /// Counts the neighbour pairs within the kernel support and the candidates the loops visit to
 /// find them: the entries of the solver's neighbour lists.
-pub fn count_pairs(sim: &Simulation) -> Pairs {
+pub fn count_pairs<V: Vector>(sim: &Simulation<V>) -> Pairs {
     let nb = sim.neighbourhood();
     let h = sim.config().h;
     let support2 = 4.0 * h * h;
@@ -575,7 +605,7 @@ pub fn count_pairs(sim: &Simulation) -> Pairs {
     nb.fluid_lists
         .par_map(&mut counts, |i, near_fluid, near_walls| {
             let x = fluid.pos[i];
-            let within = |set: &[glam::DVec2], list: crate::sph::neighbours::Near<'_>| {
+            let within = |set: &[V], list: crate::sph::neighbours::Near<'_>| {
                 let mut count = 0;
                 list.for_each(|j| count += u64::from((x - set[j]).length_squared() < support2));
                 count

@@ -469,7 +469,6 @@ fn main() -> ExitCode {
             threads_list,
             out,
         } => load_case(&case, None).and_then(|c| {
-            let c = in_plane(c, "bench")?;
             let o = sphlab::bench::Options::parse(
                 &c,
                 dx_list.as_deref(),

@@ -97,6 +97,49 @@ fn tiny_bench_writes_bench_json() {
     std::fs::remove_dir_all(dir).ok();
 }
 
+/// A case in space benches as one in the plane does: the same report, in three dimensions.
+#[test]
+fn bench_in_space() {
+    let dir = std::env::temp_dir().join(format!("sphlab_bench_3d_{}", std::process::id()));
+    let (code, stdout, stderr) = sphlab(&[
+        "bench",
+        "dam_break_3d",
+        "--dx-list",
+        "0.08,0.07",
+        "--steps",
+        "3",
+        "--warmup",
+        "2",
+        "--threads-list",
+        "1,2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("parallel efficiency"), "{stdout}");
+    let text = std::fs::read_to_string(dir.join("bench.json")).expect("bench.json written");
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["dimensions"], 3);
+    let configs = v["configs"].as_array().unwrap();
+    assert_eq!(configs.len(), 4, "2 spacings × 2 thread counts");
+    for c in configs {
+        positive(c, "/particle_steps_per_second");
+        positive(c, "/memory/solver_bytes_per_fluid_particle");
+        positive(c, "/memory/solver_bytes_per_particle");
+        // A lattice point has 56 others within the support 2h = 2.4 dx in space (20 in the
+        // plane); fewer near the surface and the walls, never more at rest.
+        let per_particle = positive(c, "/pairs/fluid_fluid_per_particle");
+        assert!(
+            (20.0..=56.0).contains(&per_particle),
+            "{per_particle} fluid neighbours per particle"
+        );
+    }
+    // The column is 1.228 x 1 x 0.55 m: at dx = 0.08 a lattice of 15 x 12 x 7 (whole spacings).
+    assert_eq!(configs[0]["fluid_particles"], 15 * 12 * 7);
+    assert_eq!(configs[0]["pairs"], configs[1]["pairs"]);
+    std::fs::remove_dir_all(dir).ok();
+}
+
 /// `--from T`: every thread count measures the same developed state at t = T.
 #[test]
 fn bench_from_a_developed_flow() {

@@ -283,10 +283,6 @@ fn commands_that_take_the_plane_only_refuse_a_case_in_space_with_one_line() {
             "checkpoints hold runs in the plane only",
         ),
         (
-            vec!["bench", "dam_break_3d"],
-            "bench takes cases in the plane only",
-        ),
-        (
             vec!["study", "dam_break_3d", "--out", out],
             "study takes cases in the plane only",
         ),

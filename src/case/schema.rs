@@ -55,6 +55,17 @@ fn two() -> usize {
 
 impl CaseFile {
     /// The water's initial area [m²]: the sum of the fluid blocks (which must not overlap).
+    /// The water's volume in space (blocks' x × y × z), where the plane's is an area.
+    pub fn fluid_volume(&self) -> f64 {
+        self.fluid_blocks
+            .iter()
+            .map(|b| {
+                let z = b.z.unwrap_or_default();
+                (b.x[1] - b.x[0]) * (b.y[1] - b.y[0]) * (z[1] - z[0])
+            })
+            .sum()
+    }
+
     pub fn fluid_area(&self) -> f64 {
         self.fluid_blocks
             .iter()
