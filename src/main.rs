@@ -539,20 +539,6 @@ fn load_case(arg: &str, dx: Option<f64>) -> Result<Case, Failure> {
     }
 }
 
-/// `case`, if it is in the plane: `command` does not take cases in space yet.
-fn in_plane(case: Case, command: &str) -> Result<Case, Failure> {
-    if case.spec.dimensions == 3 {
-        return Err(bad(format!(
-            "{}: {command} takes cases in the plane only, for now; `sphlab run {}` runs this case \
-             in space (probes.csv, run.json, --vtk-every for ParaView, --frames-every for side \
-             views)",
-            case.path.display(),
-            case.name()
-        )));
-    }
-    Ok(case)
-}
-
 fn thread_pool(threads: Option<&str>) -> Result<rayon::ThreadPool, Failure> {
     let n = threads
         .map(|t| parse_threads("--threads", t))
@@ -900,7 +886,7 @@ fn study(
     mode: StudyMode,
 ) -> Result<ExitCode, Failure> {
     use sphlab::study::{self, Plan, Vary, cache, jobs, report};
-    let case = in_plane(load_case(case_arg, None)?, "study")?;
+    let case = load_case(case_arg, None)?;
     let parsed_dx = dx_list
         .as_deref()
         .map(parse_dx_list)
@@ -1072,12 +1058,12 @@ impl Variants {
         if let Some(list) = &self.cases {
             let cases = list
                 .split(',')
-                .map(|c| load_case(c.trim(), self.dx).and_then(|c| in_plane(c, "compare")))
+                .map(|c| load_case(c.trim(), self.dx))
                 .collect::<Result<Vec<_>, _>>()?;
             return compare::plan_cases(&cases, until).map_err(bad);
         }
         let name = self.case.as_deref().unwrap_or_default();
-        let case = in_plane(load_case(name, None)?, "compare")?;
+        let case = load_case(name, None)?;
         let dx_list = match (self.dx_list.as_deref(), self.dx) {
             (Some(list), _) => Some(parse_dx_list(list).map_err(bad)?),
             (None, Some(dx)) => Some(vec![dx]),

@@ -264,32 +264,85 @@ fn the_marin_dam_break_follows_the_measured_heights() {
     );
 }
 
-/// What takes cases in the plane only says so, before it writes anything.
+/// What takes runs in the plane only (checkpoints) says so, before it writes anything.
 #[test]
-fn commands_that_take_the_plane_only_refuse_a_case_in_space_with_one_line() {
+fn checkpoints_refuse_a_case_in_space_with_one_line() {
     let dir = common::scratch("space_refusals");
     let out = dir.join("run");
     let out = out.to_str().unwrap();
-    for (args, says) in [
-        (
-            vec![
-                "run",
-                "dam_break_3d",
-                "--checkpoint-every",
-                "1",
-                "--out",
-                out,
-            ],
-            "checkpoints hold runs in the plane only",
-        ),
-        (
-            vec!["study", "dam_break_3d", "--out", out],
-            "study takes cases in the plane only",
-        ),
-    ] {
+    for (args, says) in [(
+        vec![
+            "run",
+            "dam_break_3d",
+            "--checkpoint-every",
+            "1",
+            "--out",
+            out,
+        ],
+        "checkpoints hold runs in the plane only",
+    )] {
         let (code, _, stderr) = common::sphlab(&args);
         assert_eq!(code, 2, "{args:?}: {stderr}");
         assert!(stderr.contains(says), "{args:?}: {stderr}");
         assert!(!dir.join("run").exists(), "{args:?} wrote its folder");
     }
+}
+
+/// A study and a comparison of a case in space: the runs at two spacings, their RMS to the
+/// measured heights, and the side views side by side (no outlines: a side view of space has no
+/// one free surface).
+#[test]
+fn study_and_compare_in_space() {
+    let dir = common::scratch("space_study");
+    let cache = dir.join("cache");
+    let study = dir.join("study");
+    let (code, stdout, stderr) = common::sphlab(&[
+        "study",
+        "dam_break_3d",
+        "--dx-list",
+        "0.08,0.07",
+        "--until",
+        "0.4",
+        "--cache",
+        cache.to_str().unwrap(),
+        "--out",
+        study.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("Expected ≈ 1.33 in 3D"), "{stdout}");
+    let csv = std::fs::read_to_string(study.join("study.csv")).expect("study.csv");
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rms = header
+        .iter()
+        .position(|h| *h == "rms_h_x2.638_kleefsman_et_al_2005")
+        .expect("the reservoir gauge's RMS to the data");
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 2);
+    for row in &rows {
+        let e: f64 = row[rms].parse().expect("an RMS");
+        // The reservoir empties the same way at any of these spacings: 1-3 cm off at dx = 0.07-0.08
+        // to 0.4 s (the column's top is half a spacing above the measured 0.55 m).
+        assert!(e > 0.0 && e < 0.05, "RMS {e} m");
+    }
+    let compared = dir.join("compare");
+    let (code, _, stderr) = common::sphlab(&[
+        "compare",
+        "dam_break_3d",
+        "--dx-list",
+        "0.08,0.07",
+        "--times",
+        "0.2,0.4",
+        "--until",
+        "0.4",
+        "--cache",
+        cache.to_str().unwrap(),
+        "--out",
+        compared.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    for file in ["compare.png", "heights.png", "study.csv"] {
+        assert!(compared.join(file).exists(), "{file} missing: {stderr}");
+    }
+    assert!(!compared.join("outlines.png").exists());
 }

@@ -5,7 +5,8 @@
 //!
 //! - `compare.png`: one row per time, one column per run, one colour scale ([`frame::grid`]);
 //! - `outlines.png`: at each time the free surface of every run in one panel
-//!   ([`frame::outlines`]), so that a reader sees where they part;
+//!   ([`frame::outlines`]), so that a reader sees where they part (in the plane only: a side
+//!   view of space has no one free surface);
 //! - the probe charts of the render command with every run's curves ([`figures::overlay`]);
 //! - study.csv, study.md, cost_accuracy.png and convergence.png, the runs' costs and errors as
 //!   `sphlab study` reports them.
@@ -31,15 +32,16 @@ pub fn plan_cases(cases: &[Case], until: Option<f64>) -> Result<Plan, String> {
     }
     let tank = |c: &Case| {
         let t = &c.spec.tank;
-        (t.width, t.height, t.roof)
+        (t.width, t.height, t.roof, t.depth, c.spec.dimensions)
     };
     for c in rest {
         if tank(c) != tank(first) {
-            let (w0, h0, _) = tank(first);
-            let (w, h, _) = tank(c);
+            let (w0, h0, ..) = tank(first);
+            let (w, h, ..) = tank(c);
             return Err(format!(
                 "--cases: {} has a {w} × {h} m tank and {} a {w0} × {h0} m one; compared \
-                 pictures need the same tank (and both open or both closed)",
+                 pictures need the same tank (as deep, in as many dimensions, and both open or \
+                 both closed)",
                 c.path.display(),
                 first.path.display()
             ));
@@ -157,17 +159,19 @@ pub fn write_outputs(
         width: opts.width.max(2 * frame::MIN_WIDTH),
         ..style
     };
-    put(
-        "outlines.png",
-        png(frame::outlines(
-            &format!("Free surfaces, {title}"),
-            &columns,
-            &colours,
-            &opts.times,
-            &cells,
-            &wide,
-        )),
-    )?;
+    if plan.case.spec.dimensions == 2 {
+        put(
+            "outlines.png",
+            png(frame::outlines(
+                &format!("Free surfaces, {title}"),
+                &columns,
+                &colours,
+                &opts.times,
+                &cells,
+                &wide,
+            )),
+        )?;
+    }
     let runs: Vec<(String, Vec<figures::Figure>)> = outcome
         .records
         .iter()

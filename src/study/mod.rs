@@ -22,7 +22,7 @@ use crate::probes::ProbeSeries;
 use crate::render::pipeline::Snapshots;
 use crate::run::Session;
 use crate::run::observer::Hooks;
-use crate::snapshot::{Scene, Snapshot};
+use crate::snapshot::{Scene, Seen, Snapshot};
 use crate::sph::KernelKind;
 use crate::sph::effects::{self, EffectInfo};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -611,6 +611,44 @@ pub fn progress_bar() -> ProgressBar {
 
 const PROGRESS_UNITS: u64 = 100_000;
 
+/// The scene of `case` in its dimension (what frames restored from the cache are drawn in).
+fn scene_of(case: &Case) -> Scene {
+    if case.spec.dimensions == 3 {
+        let sim = <glam::DVec3 as crate::case::space::Space>::set_up(case);
+        <glam::DVec3 as Seen>::scene(case, &sim)
+    } else {
+        Scene::new(case, &case.build())
+    }
+}
+
+/// What one run of a study keeps: its probes, its summary and the frames at `frames`.
+struct Simulated {
+    series: ProbeSeries,
+    summary: RunSummary,
+}
+
+/// Runs `case` to `until` in dimension `V`, `tick` hearing the time after every step (a
+/// `Break` stops the run), with snapshots at `frames`.
+fn simulate<V: Seen>(
+    case: &Case,
+    until: f64,
+    frames: &[f64],
+    mut tick: impl FnMut(f64) -> ControlFlow<()>,
+) -> (Simulated, Vec<Snapshot>) {
+    let watch = Hooks {
+        after_step: |s: &Session<V>| tick(s.sim().t),
+        times: Vec::new(),
+        observe: |_: &Session<V>| {},
+    };
+    let mut snapshots = Snapshots::at(frames, true);
+    let out = Session::<V>::set_up(case.clone()).run_to_end(until, &mut (watch, &mut snapshots));
+    let run = Simulated {
+        series: out.series,
+        summary: out.summary,
+    };
+    (run, snapshots.snaps)
+}
+
 /// Runs the plan, reusing cached runs, in the current rayon pool.
 pub fn execute(plan: &Plan, opts: &Options) -> Outcome {
     let wanted = |k: usize| opts.only.is_none_or(|o| o == k);
@@ -665,7 +703,7 @@ pub fn execute(plan: &Plan, opts: &Options) -> Outcome {
             let frames = match &opts.frames[..] {
                 [] => Vec::new(),
                 times => {
-                    let scene = Arc::new(Scene::new(&run.case, &run.case.build()));
+                    let scene = Arc::new(scene_of(&run.case));
                     cache::load_frames(d, times, hit.summary.sim_seconds, &scene)?
                 }
             };
@@ -703,12 +741,11 @@ pub fn execute(plan: &Plan, opts: &Options) -> Outcome {
         bar.set_message(format!("{}/{n} {}: setting up", k + 1, run.short));
         let mut last_draw: Option<Instant> = None;
         let until = plan.until;
-        let tick = |session: &Session| {
-            let sim = session.sim();
+        let tick = |t: f64| {
             if last_draw.is_none_or(|t| t.elapsed().as_millis() >= 200) {
                 last_draw = Some(Instant::now());
-                bar.set_position(units(done + costs[k] * (sim.t / until).min(1.0)));
-                bar.set_message(format!("{}/{n} {}: t = {:.3} s", k + 1, run.short, sim.t));
+                bar.set_position(units(done + costs[k] * (t / until).min(1.0)));
+                bar.set_message(format!("{}/{n} {}: t = {t:.3} s", k + 1, run.short));
             }
             if (opts.stop)() {
                 ControlFlow::Break(())
@@ -716,14 +753,11 @@ pub fn execute(plan: &Plan, opts: &Options) -> Outcome {
                 ControlFlow::Continue(())
             }
         };
-        let watch = Hooks {
-            after_step: tick,
-            times: Vec::new(),
-            observe: |_: &Session| {},
+        let (out, frames) = if run.case.spec.dimensions == 3 {
+            simulate::<glam::DVec3>(&run.case, until, &opts.frames, tick)
+        } else {
+            simulate::<glam::DVec2>(&run.case, until, &opts.frames, tick)
         };
-        let mut frames = Snapshots::at(&opts.frames, true);
-        let out = Session::start(run.case.clone()).run_to_end(until, &mut (watch, &mut frames));
-        let frames = frames.snaps;
         if out.summary.interrupted {
             outcome.interrupted = true;
             break;

@@ -1047,14 +1047,19 @@ impl Analysis<'_> {
 
     /// The cost model in one sentence, or why there is none.
     pub fn cost_sentence(&self) -> String {
+        let dims = self.plan.runs.first().map_or(2, |r| r.case.spec.dimensions);
+        // N ∝ dx^-d and the steps ∝ 1/dx (acoustic CFL): steps ∝ N^(1/d), time ∝ N^(1 + 1/d).
+        let steps = 1.0 / dims as f64;
         match self.cost {
             Some(c) => format!(
                 "wall time ∝ N^{:.2} (least squares on log–log axes over {} runs, N = fluid \
-                 particles). Expected ≈ 1.5 in 2D: the number of steps ∝ 1/dx ∝ N^0.5 \
+                 particles). Expected ≈ {:.2} in {dims}D: the number of steps ∝ 1/dx ∝ N^{:.2} \
                  (measured: N^{:.2}) and the work per step ∝ N (measured: time per step \
                  ∝ N^{:.2}).{}",
                 c.p,
                 c.runs,
+                1.0 + steps,
+                steps,
                 c.q_steps,
                 c.p - c.q_steps,
                 c.p_cpu.map_or(String::new(), |p| format!(
