@@ -270,22 +270,20 @@ fn checkpoints_refuse_a_case_in_space_with_one_line() {
     let dir = common::scratch("space_refusals");
     let out = dir.join("run");
     let out = out.to_str().unwrap();
-    for (args, says) in [(
-        vec![
-            "run",
-            "dam_break_3d",
-            "--checkpoint-every",
-            "1",
-            "--out",
-            out,
-        ],
-        "checkpoints hold runs in the plane only",
-    )] {
-        let (code, _, stderr) = common::sphlab(&args);
-        assert_eq!(code, 2, "{args:?}: {stderr}");
-        assert!(stderr.contains(says), "{args:?}: {stderr}");
-        assert!(!dir.join("run").exists(), "{args:?} wrote its folder");
-    }
+    let (code, _, stderr) = common::sphlab(&[
+        "run",
+        "dam_break_3d",
+        "--checkpoint-every",
+        "1",
+        "--out",
+        out,
+    ]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("checkpoints hold runs in the plane only"),
+        "{stderr}"
+    );
+    assert!(!dir.join("run").exists(), "it wrote its folder");
 }
 
 /// A study and a comparison of a case in space: the runs at two spacings, their RMS to the
