@@ -80,6 +80,16 @@ name = "surface"
 kind = "surface"
 x = 0.1
 y = 0.05
+[[probe]]
+name = "floor_transducer"
+kind = "pressure"
+at = [0.1, 0.05, 0.0]
+diameter = 0.05
+[[probe]]
+name = "wall_transducer"
+kind = "pressure"
+at = [0.0, 0.05, 0.1]
+diameter = 0.04
 "#;
     let case = parse(&text).unwrap();
     let out = run_space(&case, 1.0);
@@ -106,6 +116,20 @@ y = 0.05
         (p / hydrostatic - 1.0).abs() < 0.03,
         "floor pressure {p:.1} Pa against ρ g (H − z) = {hydrostatic:.1} Pa"
     );
+    // Transducers read the pressure the walls' extrapolation puts on their faces (Adami et
+    // al. 2012, eq. 27, exact for a hydrostatic field): ρ g H on the floor, ρ g (H − z) on the
+    // side wall at z, within 2% (the water's top settles by a fraction of dx: 0.3% of H).
+    for (name, head) in [
+        ("floor_transducer", depth),
+        ("wall_transducer", depth - 0.1),
+    ] {
+        let p = common::mean(&common::after(&out, name, 0.5));
+        let hydrostatic = 1000.0 * 9.81 * head;
+        assert!(
+            (p / hydrostatic - 1.0).abs() < 0.02,
+            "{name}: {p:.1} Pa against ρ g h = {hydrostatic:.1} Pa"
+        );
+    }
     let h = common::mean(&common::after(&out, "surface", 0.5));
     // The surface gauge reads the 0.5 crossing of the fluid fraction: within dx/2 of the top.
     assert!(
@@ -165,6 +189,24 @@ fn what_exists_only_in_the_plane_is_refused_in_space() {
         (
             base.clone() + "[[probe]]\nname = \"h\"\nkind = \"surface\"\nx = 0.1\n",
             "probe[0].x",
+        ),
+        (
+            base.clone()
+                + "[[probe]]\nname = \"p\"\nkind = \"pressure\"\nat = [0.1, 0.03, 0.1]\n\
+                   diameter = 0.01\n",
+            "probe[0].at",
+        ),
+        (
+            base.clone()
+                + "[[probe]]\nname = \"p\"\nkind = \"pressure\"\nat = [0.1, 0.03, 0.0]\n\
+                   diameter = 0.01\nnormal = [0.0, 1.0]\n",
+            "probe[0].normal",
+        ),
+        (
+            base.clone()
+                + "[[probe]]\nname = \"p\"\nkind = \"pressure\"\nat = [0.1, 0.03, 0.0]\n\
+                   diameter = -0.01\n",
+            "probe[0].diameter",
         ),
         (
             base.replace("y = [0.0, 0.06]", "y = [0.0, 0.07]"),

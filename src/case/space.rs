@@ -47,17 +47,7 @@ impl Space for DVec3 {
         build(case)
     }
     fn domain(case: &Case) -> Box3Domain {
-        let t = &case.spec.tank;
-        Box3Domain {
-            size: DVec3::new(t.width, t.depth.unwrap_or_default(), t.height),
-            roof: t.roof,
-            obstacles: case
-                .spec
-                .obstacles
-                .iter()
-                .map(|o| boxed(&o.rect()))
-                .collect(),
-        }
+        Box3Domain::of(&case.spec)
     }
     fn penetration(domain: &Box3Domain, p: DVec3, _: f64, _: &[Placement<DVec3>]) -> f64 {
         domain.penetration(p)
@@ -104,6 +94,15 @@ pub struct Box3Domain {
 }
 
 impl Box3Domain {
+    pub fn of(s: &CaseFile) -> Self {
+        let t = &s.tank;
+        Self {
+            size: DVec3::new(t.width, t.depth.unwrap_or_default(), t.height),
+            roof: t.roof,
+            obstacles: s.obstacles.iter().map(|o| boxed(&o.rect())).collect(),
+        }
+    }
+
     /// How far `p` lies from the nearest solid face (the tank's, an obstacle's) [m].
     fn clearance(&self, p: DVec3) -> f64 {
         let mut to_tank = p.min(self.size - p);
@@ -115,6 +114,34 @@ impl Box3Domain {
             .iter()
             .map(outside)
             .fold(to_tank.min_element(), f64::min)
+    }
+
+    /// The normal into the water of the solid face that `p` lies on (the tank's walls, floor
+    /// and roof, the obstacles' faces), None if it lies on none: where a transducer sits.
+    pub fn face_normal(&self, p: DVec3) -> Option<DVec3> {
+        const ON: f64 = 1e-6;
+        let within = |a: usize, lo: DVec3, hi: DVec3| {
+            (0..3).all(|b| b == a || (lo[b] - ON..=hi[b] + ON).contains(&p[b]))
+        };
+        for a in 0..3 {
+            let unit = DVec3::AXES[a];
+            let tank_top = a < 2 || self.roof;
+            if p[a].abs() < ON && within(a, DVec3::ZERO, self.size) {
+                return Some(unit);
+            }
+            if tank_top && (p[a] - self.size[a]).abs() < ON && within(a, DVec3::ZERO, self.size) {
+                return Some(-unit);
+            }
+            for o in &self.obstacles {
+                if (p[a] - o.hi[a]).abs() < ON && within(a, o.lo, o.hi) {
+                    return Some(unit);
+                }
+                if (p[a] - o.lo[a]).abs() < ON && within(a, o.lo, o.hi) {
+                    return Some(-unit);
+                }
+            }
+        }
+        None
     }
 
     fn penetration(&self, p: DVec3) -> f64 {
@@ -302,8 +329,29 @@ pub fn validate(s: &CaseFile, wall_layers: usize) -> Result<(), Invalid> {
                         format!("[{x}, {y}, {z}] lies outside the tank"),
                     ));
                 }
-                if p.diameter.is_some() || p.normal.is_some() {
-                    return only_plane(&f("diameter"), "a transducer of finite size");
+                if p.normal.is_some() {
+                    return Err(invalid(
+                        f("normal"),
+                        "in space a transducer's face is the one its point lies on: leave normal \
+                         out",
+                    ));
+                }
+                if let Some(d) = p.diameter {
+                    if !(d.is_finite() && d > 0.0) {
+                        return Err(invalid(
+                            f("diameter"),
+                            format!("a transducer needs a diameter > 0 [m], got {d}"),
+                        ));
+                    }
+                    if Box3Domain::of(s).face_normal(DVec3::new(x, y, z)).is_none() {
+                        return Err(invalid(
+                            f("at"),
+                            format!(
+                                "a transducer sits on a face: [{x}, {y}, {z}] lies on no face of \
+                                 the tank or an obstacle"
+                            ),
+                        ));
+                    }
                 }
             }
             ProbeKind::Front => {
@@ -454,4 +502,35 @@ fn build(case: &Case) -> Simulation<DVec3> {
         faces: Vec::new(),
     };
     Simulation::new(fluid, walls, config)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The MARIN tank with its box: each sensor's face and the way it looks.
+    #[test]
+    fn a_point_on_a_face_finds_the_normal_into_the_water() {
+        let domain = Box3Domain {
+            size: DVec3::new(3.22, 1.0, 1.0),
+            roof: false,
+            obstacles: vec![Box3 {
+                lo: DVec3::new(0.6635, 0.2985, 0.0),
+                hi: DVec3::new(0.8245, 0.7015, 0.161),
+            }],
+        };
+        for (p, n) in [
+            (DVec3::new(0.8245, 0.5, 0.021), Some(DVec3::X)), // P1, the box's face to the water
+            (DVec3::new(0.8035, 0.5, 0.161), Some(DVec3::Z)), // P5, its top
+            (DVec3::new(0.6635, 0.5, 0.1), Some(-DVec3::X)),  // its back
+            (DVec3::new(1.5, 0.5, 0.0), Some(DVec3::Z)),      // the floor
+            (DVec3::new(3.22, 0.5, 0.3), Some(-DVec3::X)),    // the far wall
+            (DVec3::new(1.5, 1.0, 0.3), Some(-DVec3::Y)),     // a side wall
+            (DVec3::new(1.5, 0.5, 1.0), None),                // the open top
+            (DVec3::new(1.5, 0.5, 0.3), None),                // in the water
+            (DVec3::new(0.8245, 0.9, 0.05), None),            // the box's plane, off the box
+        ] {
+            assert_eq!(domain.face_normal(p), n, "{p}");
+        }
+    }
 }

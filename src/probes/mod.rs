@@ -500,43 +500,14 @@ impl<'a, K: Kernel> Field<'a, K> {
         map.enclosed_cells() as f64 * map.cell.x * map.cell.y
     }
 
-    /// The pressure on a wall's face at x, as the wall boundary condition extrapolates it from
-    /// the water around (Adami, Hu & Adams 2012, eq. 27): p = Σ_f (p_f + ρ_f b·(x − x_f)) W /
-    /// Σ_f W with the body force b = g − a_tank; zero (the air's gauge pressure) where the face is
-    /// dry, i.e. where the fluid fraction is below the 0.5 that defines the free surface.
+    /// The pressure on a wall's face at x ([`face_pressure`]).
     fn wall_pressure(&self, x: DVec2, body: DVec2) -> f64 {
-        let s = self.sim;
-        let nb = s.neighbourhood();
-        let (mut sum_w, mut sum_pw, mut sum_rho_r, mut fluid) = (0.0, 0.0, DVec2::ZERO, 0.0);
-        nb.for_each_fluid_near(x, |f| {
-            let r = x - s.fluid.pos[f];
-            let r2 = r.length_squared();
-            if r2 < self.support2 {
-                let w = self.kernel.w(r2.sqrt());
-                let rho = s.fluid.rho[f];
-                sum_w += w;
-                sum_pw += s.pressure(f) * w;
-                sum_rho_r += rho * w * r;
-                fluid += s.fluid.mass / rho * w;
-            }
-        });
-        let walls = self.wall_sum(x, |_| 1.0);
-        let wet = fluid / (1.0 - walls).max(0.2) >= 0.5;
-        if wet && sum_w > 0.0 {
-            (sum_pw + body.dot(sum_rho_r)) / sum_w
-        } else {
-            0.0
-        }
+        face_pressure(self.sim, &self.kernel, x, body)
     }
 
     /// (Σ_f q_f V_f W, Σ_w q_w V_w W) at x.
     fn sums(&self, x: DVec2, qf: impl Fn(usize) -> f64, qw: impl Fn(usize) -> f64) -> (f64, f64) {
         kernel_sums(self.sim, &self.kernel, x, qf, qw)
-    }
-
-    /// Σ_w q_w V_w W at x.
-    fn wall_sum(&self, x: DVec2, qw: impl Fn(usize) -> f64) -> f64 {
-        wall_sum(self.sim, &self.kernel, x, qw)
     }
 }
 
@@ -559,6 +530,35 @@ fn kernel_sums<V: Vector, K: Kernel>(
         }
     });
     (fluid, wall_sum(sim, kernel, x, qw))
+}
+
+/// The pressure on a wall's face at x, as the wall boundary condition extrapolates it from
+/// the water around (Adami, Hu & Adams 2012, eq. 27): p = Σ_f (p_f + ρ_f b·(x − x_f)) W /
+/// Σ_f W with the body force b = g − a_tank; zero (the air's gauge pressure) where the face is
+/// dry, i.e. where the fluid fraction is below the 0.5 that defines the free surface.
+fn face_pressure<V: Vector, K: Kernel>(sim: &Simulation<V>, kernel: &K, x: V, body: V) -> f64 {
+    let h = sim.config().h;
+    let support2 = 4.0 * h * h;
+    let (mut sum_w, mut sum_pw, mut sum_rho_r, mut fluid) = (0.0, 0.0, V::ZERO, 0.0);
+    sim.neighbourhood().for_each_fluid_near(x, |f| {
+        let r = x - sim.fluid.pos[f];
+        let r2 = r.length_squared();
+        if r2 < support2 {
+            let w = kernel.w(r2.sqrt());
+            let rho = sim.fluid.rho[f];
+            sum_w += w;
+            sum_pw += sim.pressure(f) * w;
+            sum_rho_r += r * (rho * w);
+            fluid += sim.fluid.mass / rho * w;
+        }
+    });
+    let walls = wall_sum(sim, kernel, x, |_| 1.0);
+    let wet = fluid / (1.0 - walls).max(0.2) >= 0.5;
+    if wet && sum_w > 0.0 {
+        (sum_pw + body.dot(sum_rho_r)) / sum_w
+    } else {
+        0.0
+    }
 }
 
 /// Σ_w q_w V_w W at x.

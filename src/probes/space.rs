@@ -2,11 +2,13 @@
 //! water-height gauge, the vertical line at (x, y); a front probe runs along x at (y, z); a
 //! pressure probe reads the kernel-weighted pressure at a point (on a face, as a transducer).
 
-use super::{first_dry_from, kernel_sums, last_crossing};
+use super::{face_pressure, first_dry_from, kernel_sums, last_crossing};
 use crate::case::Case;
 use crate::case::schema::{FrontFrom, ProbeKind};
+use crate::case::space::Box3Domain;
 use crate::sph::Simulation;
 use crate::sph::kernel::{Kernel, WithKernel};
+use crate::sph::space::Vector;
 use glam::DVec3;
 
 #[derive(Clone, Debug, PartialEq)]
@@ -19,6 +21,8 @@ pub enum SpaceProbe {
     Gauge { x: f64, y: f64 },
     /// Shepard-interpolated pressure at a point, fluid and wall particles.
     Pressure { at: DVec3 },
+    /// A transducer: the mean of the pressure extrapolated onto a face at these points.
+    Transducer { face: Vec<DVec3> },
 }
 
 /// The probes of a case in space, in the order of its file.
@@ -52,9 +56,13 @@ impl SpaceProbes {
                     y: p.y.unwrap_or_default(),
                 },
                 ProbeKind::Pressure => {
-                    let at = p.at.as_deref().unwrap_or_default();
-                    SpaceProbe::Pressure {
-                        at: DVec3::from_slice(at),
+                    let at = DVec3::from_slice(p.at.as_deref().unwrap_or_default());
+                    let normal = Box3Domain::of(&case.spec).face_normal(at);
+                    match (p.diameter, normal) {
+                        (Some(d), Some(n)) => SpaceProbe::Transducer {
+                            face: transducer_face(at, n, d, dx),
+                        },
+                        _ => SpaceProbe::Pressure { at },
                     }
                 }
                 _ => unreachable!("a validated case in space has no {:?} probe", p.kind),
@@ -113,7 +121,34 @@ impl SpaceProbes {
                         0.0
                     }
                 }
+                SpaceProbe::Transducer { ref face } => {
+                    let body = DVec3::from_plane(sim.body().at(sim.t));
+                    let sum: f64 = face
+                        .iter()
+                        .map(|&x| face_pressure(sim, kernel, x, body))
+                        .sum();
+                    sum / face.len() as f64
+                }
             })
             .collect()
     }
+}
+
+/// Points spread evenly over a transducer's face, the disc of `diameter` across the normal n at
+/// its centre: the cell centres of a square grid over the disc, a quarter spacing apart at most
+/// and at least four to a side (as in the plane, where the face is a segment).
+fn transducer_face(centre: DVec3, n: DVec3, diameter: f64, dx: f64) -> Vec<DVec3> {
+    let (u, v) = n.any_orthonormal_pair();
+    let count = ((4.0 * diameter / dx).ceil() as usize).max(4);
+    let at = |k: usize| diameter * ((k as f64 + 0.5) / count as f64 - 0.5);
+    let mut face = Vec::new();
+    for i in 0..count {
+        for j in 0..count {
+            let (a, b) = (at(i), at(j));
+            if a * a + b * b <= 0.25 * diameter * diameter {
+                face.push(centre + u * a + v * b);
+            }
+        }
+    }
+    face
 }
