@@ -5,7 +5,6 @@ use crate::case::Case;
 use crate::case::setup::Domain;
 use crate::probes::Probing;
 use crate::sph::Simulation;
-use crate::sph::space::Vector;
 use crate::util::grid::ScalarGrid;
 use glam::{DVec2, DVec3};
 use std::sync::Arc;
@@ -24,6 +23,11 @@ pub struct Scene {
     pub wall_thickness: f64,
     /// The wall particles that stand still (those of moving bodies are in each [`Snapshot`]).
     pub wall_pos: Vec<DVec2>,
+    /// A run in space: the plane it is seen in (None in the plane).
+    pub space: Option<SpaceView>,
+    /// A run in space: each of `wall_pos`'s depth behind the picture [m], as
+    /// [`Snapshot::depth`] (empty in the plane).
+    pub wall_depth: Vec<f64>,
 }
 
 impl Scene {
@@ -37,6 +41,108 @@ impl Scene {
             view_height: view_height(case),
             wall_thickness: case.wall_layers() as f64 * case.dx(),
             wall_pos: walls_that_move(sim, false),
+            space: None,
+            wall_depth: Vec::new(),
+        }
+    }
+
+    /// A run in space seen in `plane`: the tank's extents across and up, the walls that do not
+    /// stand across the line of sight (those beyond the tank along the depth axis, which would
+    /// hide the water), projected, each with its depth.
+    pub fn in_space(case: &Case, sim: &Simulation<DVec3>, plane: Plane) -> Self {
+        let t = &case.spec.tank;
+        let size = [t.width, t.depth.unwrap_or_default(), t.height];
+        let [a, u, d] = plane.axes();
+        let view = SpaceView {
+            plane,
+            extent: size[d],
+        };
+        let walls: Vec<&DVec3> = sim
+            .walls
+            .pos
+            .iter()
+            .filter(|p| (0.0..=size[d]).contains(&p[d]))
+            .collect();
+        Self {
+            case_name: case.name().to_string(),
+            dx: case.dx(),
+            h: case.h(),
+            rho0: case.spec.fluid.density,
+            domain: case.view_along(a, u),
+            // From the side and the end as high as a picture of the plane shows; from above the
+            // whole depth across.
+            view_height: if u == 2 { view_height(case) } else { size[u] },
+            wall_thickness: case.wall_layers() as f64 * case.dx(),
+            wall_pos: walls.iter().map(|p| DVec2::new(p[a], p[u])).collect(),
+            space: Some(view),
+            wall_depth: walls.iter().map(|p| view.depth(p[d])).collect(),
+        }
+    }
+}
+
+/// The plane a run in space is seen in. Each is seen from the side a right-handed picture
+/// needs (the axis across to the right, the one up upwards), and the depth of a particle is how
+/// far it lies behind the tank's face on that side.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Plane {
+    /// x across, z up, seen from the face y = 0: depth y.
+    #[default]
+    Side,
+    /// y across, z up, seen from the end x = width: depth width − x.
+    End,
+    /// x across, y up, seen from above: depth height − z.
+    Top,
+}
+
+impl Plane {
+    pub const ALL: [Plane; 3] = [Plane::Side, Plane::End, Plane::Top];
+
+    /// The next one in [`Plane::ALL`], round.
+    pub fn next(self) -> Self {
+        match self {
+            Plane::Side => Plane::End,
+            Plane::End => Plane::Top,
+            Plane::Top => Plane::Side,
+        }
+    }
+
+    /// The axes (0: x, 1: y, 2: z) across, up and along the line of sight.
+    pub fn axes(self) -> [usize; 3] {
+        match self {
+            Plane::Side => [0, 2, 1],
+            Plane::End => [1, 2, 0],
+            Plane::Top => [0, 1, 2],
+        }
+    }
+
+    /// "side", "end" or "top".
+    pub fn name(self) -> &'static str {
+        match self {
+            Plane::Side => "side",
+            Plane::End => "end",
+            Plane::Top => "top",
+        }
+    }
+}
+
+/// The names of the axes of space, by index.
+pub const AXES: [&str; 3] = ["x", "y", "z"];
+
+/// How a [`Scene`] of a run in space is seen: its plane, and the tank's inner extent along the
+/// line of sight [m].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpaceView {
+    pub plane: Plane,
+    pub extent: f64,
+}
+
+impl SpaceView {
+    /// The depth behind the picture of the point at `coordinate` along the line of sight (y,
+    /// x or z); also the other way round, the coordinate of a depth.
+    pub fn depth(&self, coordinate: f64) -> f64 {
+        match self.plane {
+            Plane::Side => coordinate,
+            Plane::End | Plane::Top => self.extent - coordinate,
         }
     }
 }
@@ -66,33 +172,24 @@ impl Seen for DVec2 {
 
 impl Seen for DVec3 {
     fn scene(case: &Case, sim: &Simulation<DVec3>) -> Scene {
-        let depth = case.spec.tank.depth.unwrap_or_default();
-        Scene {
-            case_name: case.name().to_string(),
-            dx: case.dx(),
-            h: case.h(),
-            rho0: case.spec.fluid.density,
-            domain: case.side_view(),
-            view_height: view_height(case),
-            wall_thickness: case.wall_layers() as f64 * case.dx(),
-            wall_pos: sim
-                .walls
-                .pos
-                .iter()
-                .filter(|p| (0.0..=depth).contains(&p.y))
-                .map(|p| p.to_plane())
-                .collect(),
-        }
+        Scene::in_space(case, sim, Plane::Side)
     }
+    /// In the scene's plane ([`Scene::in_space`]; from the side if it has none).
     fn take(scene: &Arc<Scene>, sim: &Simulation<DVec3>) -> Snapshot {
         let f = &sim.fluid;
+        let view = scene.space.unwrap_or(SpaceView {
+            plane: Plane::Side,
+            extent: 0.0,
+        });
+        let [a, u, d] = view.plane.axes();
+        let plane = |v: &DVec3| DVec2::new(v[a], v[u]);
         Snapshot {
             scene: Arc::clone(scene),
             t: sim.t,
             steps: sim.steps,
             dt: sim.dt,
-            pos: f.pos.iter().map(|p| p.to_plane()).collect(),
-            vel: f.vel.iter().map(|v| v.to_plane()).collect(),
+            pos: f.pos.iter().map(plane).collect(),
+            vel: f.vel.iter().map(plane).collect(),
             pressure: sim.pressures(),
             density: f.rho.clone(),
             max_density_error: sim.stats.max_density_error,
@@ -102,7 +199,7 @@ impl Seen for DVec3 {
             bubbles: Vec::new(),
             air: Vec::new(),
             free_bodies: Vec::new(),
-            depth: f.pos.iter().map(|p| p.y).collect(),
+            depth: f.pos.iter().map(|p| view.depth(p[d])).collect(),
         }
     }
     fn with_surface(snap: Snapshot, _: &Simulation<DVec3>) -> Snapshot {
@@ -364,6 +461,54 @@ impl Snapshot {
     pub fn walls(&self) -> impl Iterator<Item = &DVec2> {
         self.scene.wall_pos.iter().chain(&self.moving_walls)
     }
+
+    /// A run in space: the particles and walls whose depth lies in `depths` (a slice through
+    /// the tank), in a scene of their own; in the plane, or without depths, a copy.
+    pub fn slab(&self, depths: std::ops::RangeInclusive<f64>) -> Self {
+        if self.depth.is_empty() {
+            return self.clone();
+        }
+        let keep: Vec<bool> = self.depth.iter().map(|d| depths.contains(d)).collect();
+        fn kept<T: Clone>(v: &[T], keep: &[bool]) -> Vec<T> {
+            v.iter()
+                .zip(keep)
+                .filter(|(_, k)| **k)
+                .map(|(x, _)| x.clone())
+                .collect()
+        }
+        let sc = &self.scene;
+        let walls: Vec<bool> = sc.wall_depth.iter().map(|d| depths.contains(d)).collect();
+        let scene = Scene {
+            case_name: sc.case_name.clone(),
+            dx: sc.dx,
+            h: sc.h,
+            rho0: sc.rho0,
+            domain: sc.domain.clone(),
+            view_height: sc.view_height,
+            wall_thickness: sc.wall_thickness,
+            wall_pos: kept(&sc.wall_pos, &walls),
+            space: sc.space,
+            wall_depth: kept(&sc.wall_depth, &walls),
+        };
+        Self {
+            scene: Arc::new(scene),
+            t: self.t,
+            steps: self.steps,
+            dt: self.dt,
+            pos: kept(&self.pos, &keep),
+            vel: kept(&self.vel, &keep),
+            pressure: kept(&self.pressure, &keep),
+            density: kept(&self.density, &keep),
+            max_density_error: self.max_density_error,
+            moving_walls: self.moving_walls.clone(),
+            fraction: self.fraction.clone(),
+            trapped_air: self.trapped_air.clone(),
+            bubbles: self.bubbles.clone(),
+            air: self.air.clone(),
+            free_bodies: self.free_bodies.clone(),
+            depth: kept(&self.depth, &keep),
+        }
+    }
 }
 
 /// The f64 words of [`Snapshot::to_bytes`]'s output.
@@ -392,5 +537,57 @@ impl Words<'_> {
         (0..n)
             .map(|_| Some(DVec2::new(self.next()?, self.next()?)))
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::run::Session;
+    use std::path::Path;
+
+    #[test]
+    fn a_run_in_space_is_seen_in_each_plane_and_sliced() {
+        let case = Case::load(Path::new("cases/dam_break_3d.toml"))
+            .unwrap()
+            .with_dx(0.055)
+            .unwrap();
+        let session = Session::<DVec3>::set_up(case);
+        let (case, sim) = (session.case(), session.sim());
+        let size = [3.22, 1.0, 1.0];
+        for plane in Plane::ALL {
+            let scene = Arc::new(Scene::in_space(case, sim, plane));
+            let snap = DVec3::take(&scene, sim);
+            let [a, u, d] = plane.axes();
+            let view = scene.space.unwrap();
+            assert_eq!(view.extent, size[d]);
+            assert_eq!(scene.domain.width, size[a]);
+            // From above the tank is walled at the back as at the front.
+            assert_eq!(scene.domain.roof, plane == Plane::Top);
+            for (k, p) in sim.fluid.pos.iter().enumerate() {
+                assert_eq!(snap.pos[k], DVec2::new(p[a], p[u]));
+                assert!((view.depth(snap.depth[k]) - p[d]).abs() < 1e-12);
+                assert!((0.0..=size[d]).contains(&snap.depth[k]));
+            }
+            assert_eq!(scene.wall_pos.len(), scene.wall_depth.len());
+            assert!(scene.wall_depth.iter().all(|w| (0.0..=size[d]).contains(w)));
+            // No wall across the line of sight: none beyond the tank along it.
+            assert!(scene.wall_pos.len() < sim.walls.pos.len());
+            // A slice two spacings thick through the middle of the water keeps what lies in it,
+            // walls too.
+            let mid = snap.depth.iter().sum::<f64>() / snap.depth.len() as f64;
+            let slice = snap.slab(mid - case.dx()..=mid + case.dx());
+            assert!(!slice.pos.is_empty() && slice.pos.len() < snap.pos.len());
+            assert!(slice.depth.iter().all(|x| (x - mid).abs() <= case.dx()));
+            assert_eq!(slice.pos.len(), slice.pressure.len());
+            assert!(!slice.scene.wall_pos.is_empty());
+            assert!(slice.scene.wall_pos.len() < scene.wall_pos.len());
+        }
+        // The side view is the one frames draw.
+        let side = DVec3::scene(case, sim);
+        let plane = Scene::in_space(case, sim, Plane::Side);
+        assert_eq!(side.wall_pos, plane.wall_pos);
+        assert_eq!(side.domain.width, plane.domain.width);
+        assert_eq!(Plane::Top.next(), Plane::Side);
     }
 }

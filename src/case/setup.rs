@@ -121,24 +121,37 @@ impl Case {
     /// The case as its side view shows it: in space the (x, z) plane, the obstacles' extents
     /// along x and z; in the plane the case itself.
     pub fn side_view(&self) -> Domain {
+        self.view_along(0, 2)
+    }
+
+    /// The case in space seen in the plane of the axes `across` and `up` (0: x, 1: y, 2: z):
+    /// the tank's inner extents along them, the obstacles' extents along them. Seen from above
+    /// (up = y) the tank is closed at the back as at the front, so it has a "roof". In the
+    /// plane the case itself.
+    pub fn view_along(&self, across: usize, up: usize) -> Domain {
         if self.spec.dimensions != 3 {
             return self.domain();
         }
         let t = &self.spec.tank;
+        let size = [t.width, t.depth.unwrap_or_default(), t.height];
         let obstacles: Vec<_> = self
             .spec
             .obstacles
             .iter()
-            .map(|o| super::schema::ObstacleSpec {
-                y: o.z.unwrap_or_default(),
-                z: None,
-                ..o.clone()
+            .map(|o| {
+                let extent = [o.x, o.y, o.z.unwrap_or_default()];
+                super::schema::ObstacleSpec {
+                    x: extent[across],
+                    y: extent[up],
+                    z: None,
+                    ..o.clone()
+                }
             })
             .collect();
         Domain {
-            width: t.width,
-            height: t.height,
-            roof: t.roof,
+            width: size[across],
+            height: size[up],
+            roof: t.roof || up != 2,
             solids: solids(&obstacles, &[], &self.data, self.gravity()),
         }
     }
