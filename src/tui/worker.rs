@@ -5,10 +5,15 @@
 //! previous one (nothing queues up when the UI draws slower than the solver publishes), probe
 //! samples accumulate until the UI takes them (a few per simulated output interval). Commands
 //! come through a bounded channel.
+//!
+//! A case in space runs in a [`Session<DVec3>`]; its snapshots are taken in the plane the UI
+//! asked for ([`Command::View`]), each particle with its depth behind the picture.
 
 use crate::case::Case;
+use crate::probes::Probing;
 use crate::run::{Observer, Session, Stop};
-use crate::snapshot::{Scene, Snapshot};
+use crate::snapshot::{Plane, Scene, Seen, Snapshot};
+use glam::{DVec2, DVec3};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TrySendError, sync_channel};
 use std::sync::{Arc, Mutex};
@@ -35,6 +40,9 @@ pub enum Command {
     Step,
     /// Simulated seconds per wall-clock second; None: as fast as possible.
     Speed(Option<f64>),
+    /// The plane a case in space is seen in, from the next snapshot on (and for the cases
+    /// loaded after); a case in the plane has one view and takes no notice.
+    View(Plane),
     Quit,
 }
 
@@ -147,8 +155,68 @@ fn lock(m: &Mutex<Outbox>) -> std::sync::MutexGuard<'_, Outbox> {
     m.lock().unwrap_or_else(|e| e.into_inner())
 }
 
+/// A session of either dimension.
+enum Solving {
+    Plane(Session<DVec2>),
+    Space(Session<DVec3>),
+}
+
+impl Solving {
+    fn set_up(case: Case) -> Self {
+        if case.spec.dimensions == 3 {
+            Solving::Space(Session::set_up(case))
+        } else {
+            Solving::Plane(Session::start(case))
+        }
+    }
+
+    /// Simulated time and steps so far.
+    fn at(&self) -> (f64, u64) {
+        match self {
+            Solving::Plane(s) => (s.sim().t, s.sim().steps),
+            Solving::Space(s) => (s.sim().t, s.sim().steps),
+        }
+    }
+
+    fn busy(&self) -> Duration {
+        match self {
+            Solving::Plane(s) => s.busy(),
+            Solving::Space(s) => s.busy(),
+        }
+    }
+
+    fn first_sample(&self) -> Option<Vec<f64>> {
+        match self {
+            Solving::Plane(s) => s.series().values.first().cloned(),
+            Solving::Space(s) => s.series().values.first().cloned(),
+        }
+    }
+
+    /// What stands still in the picture: the plane's scene, or space seen in `plane`.
+    fn scene(&self, plane: Plane) -> Scene {
+        match self {
+            Solving::Plane(s) => Scene::new(s.case(), s.sim()),
+            Solving::Space(s) => Scene::in_space(s.case(), s.sim(), plane),
+        }
+    }
+
+    fn snapshot(&self, scene: &Arc<Scene>) -> Snapshot {
+        match self {
+            Solving::Plane(s) => Snapshot::take(scene, s.sim()),
+            Solving::Space(s) => DVec3::take(scene, s.sim()),
+        }
+    }
+
+    fn step(&mut self, until: f64, outbox: &Mutex<Outbox>) -> Option<Stop> {
+        match self {
+            Solving::Plane(s) => s.step(until, &mut ToOutbox(outbox)),
+            Solving::Space(s) => s.step(until, &mut ToOutbox(outbox)),
+        }
+    }
+}
+
 struct Run {
-    session: Session,
+    session: Solving,
     scene: Arc<Scene>,
     /// Where the run is headed: the case's end time, then (after Space) on without end.
     until: f64,
@@ -161,8 +229,8 @@ struct Run {
 /// What the session tells the explorer: each probe sample goes to the outbox.
 struct ToOutbox<'a>(&'a Mutex<Outbox>);
 
-impl Observer for ToOutbox<'_> {
-    fn sampled(&mut self, s: &Session, _: f64) -> Result<(), String> {
+impl<V: Probing> Observer<V> for ToOutbox<'_> {
+    fn sampled(&mut self, s: &Session<V>, _: f64) -> Result<(), String> {
         let series = s.series();
         if let (Some(&t), Some(values)) = (series.times.last(), series.values.last()) {
             lock(self.0).samples.push((t, values.clone()));
@@ -177,6 +245,8 @@ struct Solver {
     run: Option<Run>,
     state: RunState,
     speed: Option<f64>,
+    /// The plane a case in space is seen in.
+    plane: Plane,
     last_publish: Instant,
     steps_per_second: f64,
     sim_per_wall: f64,
@@ -190,6 +260,7 @@ impl Solver {
             run: None,
             state: RunState::Idle,
             speed: None,
+            plane: Plane::default(),
             last_publish: Instant::now(),
             steps_per_second: 0.0,
             sim_per_wall: 0.0,
@@ -231,7 +302,7 @@ impl Solver {
         match (self.speed, &self.run) {
             (Some(speed), Some(run)) => {
                 let (wall, t0) = run.anchor;
-                run.session.sim().t >= t0 + speed * wall.elapsed().as_secs_f64()
+                run.session.at().0 >= t0 + speed * wall.elapsed().as_secs_f64()
             }
             _ => false,
         }
@@ -243,19 +314,10 @@ impl Solver {
                 self.state = RunState::Loading;
                 self.publish(true);
                 let until = case.spec.time.end;
-                if case.spec.dimensions == 3 {
-                    self.fail(format!(
-                        "{} is a case in space: the explorer runs cases in the plane only, for \
-                         now (`sphlab run {}` runs it, with VTK files and side-view frames)",
-                        case.name(),
-                        case.name()
-                    ));
-                    return;
-                }
-                match catch_unwind(AssertUnwindSafe(|| Session::start(*case))) {
+                match catch_unwind(AssertUnwindSafe(|| Solving::set_up(*case))) {
                     Ok(session) => {
-                        let scene = Arc::new(Scene::new(session.case(), session.sim()));
-                        let first = session.series().values.first().cloned();
+                        let scene = Arc::new(session.scene(self.plane));
+                        let first = session.first_sample();
                         let now = Instant::now();
                         self.run = Some(Run {
                             session,
@@ -306,15 +368,23 @@ impl Solver {
                 self.speed = speed;
                 self.reanchor();
             }
+            Command::View(plane) => {
+                self.plane = plane;
+                if let Some(run) = &mut self.run
+                    && matches!(run.session, Solving::Space(_))
+                {
+                    run.scene = Arc::new(run.session.scene(plane));
+                }
+            }
             Command::Quit => {}
         }
     }
 
     fn reanchor(&mut self) {
         if let Some(run) = &mut self.run {
-            run.anchor = (Instant::now(), run.session.sim().t);
-            let sim = run.session.sim();
-            run.rate_window = (Instant::now(), sim.steps, sim.t);
+            let (t, steps) = run.session.at();
+            run.anchor = (Instant::now(), t);
+            run.rate_window = (Instant::now(), steps, t);
         }
     }
 
@@ -325,9 +395,7 @@ impl Solver {
         let outbox = &self.outbox;
         let until = run.until;
         let session = &mut run.session;
-        let result = catch_unwind(AssertUnwindSafe(|| {
-            session.step(until, &mut ToOutbox(outbox))
-        }));
+        let result = catch_unwind(AssertUnwindSafe(|| session.step(until, outbox)));
         let stop = match result {
             Ok(stop) => stop,
             Err(panic) => {
@@ -335,13 +403,13 @@ impl Solver {
                 return;
             }
         };
-        let sim = run.session.sim();
+        let (now_t, now_steps) = run.session.at();
         let (since, steps, t) = run.rate_window;
         let window = since.elapsed().as_secs_f64();
         if window >= 0.5 {
-            self.steps_per_second = (sim.steps - steps) as f64 / window;
-            self.sim_per_wall = (sim.t - t) / window;
-            run.rate_window = (Instant::now(), sim.steps, sim.t);
+            self.steps_per_second = (now_steps - steps) as f64 / window;
+            self.sim_per_wall = (now_t - t) / window;
+            run.rate_window = (Instant::now(), now_steps, now_t);
         }
         match stop {
             None | Some(Stop::Interrupted) => {}
@@ -350,7 +418,7 @@ impl Solver {
                 self.publish(false);
             }
             Some(Stop::Failed(e)) => {
-                let e = blow_up_message(sim.t, sim.steps, &e);
+                let e = blow_up_message(now_t, now_steps, &e);
                 self.fail(e);
             }
         }
@@ -364,12 +432,9 @@ impl Solver {
 
     fn publish(&mut self, reset: bool) {
         self.last_publish = Instant::now();
-        let snapshot = self
-            .run
-            .as_ref()
-            .map(|r| Snapshot::take(&r.scene, r.session.sim()));
+        let snapshot = self.run.as_ref().map(|r| r.session.snapshot(&r.scene));
         let wall_per_sim = self.run.as_ref().map_or(0.0, |r| {
-            let t = r.session.sim().t;
+            let t = r.session.at().0;
             if t > 0.0 {
                 r.session.busy().as_secs_f64() / t
             } else {
@@ -459,6 +524,53 @@ mod tests {
         let seq = w.send(Command::Step).unwrap();
         let out = wait_for(&w, |o| o.ack >= seq);
         assert_eq!(out.snapshot.unwrap().steps, paused_at + 1);
+        w.shutdown();
+    }
+
+    #[test]
+    fn runs_a_case_in_space_and_switches_its_plane() {
+        let case = Case::load(Path::new("cases/dam_break_3d.toml"))
+            .unwrap()
+            .with_dx(0.055)
+            .unwrap();
+        let probes = case.spec.probes.len();
+        let mut w = Worker::spawn();
+        w.send(Command::Load {
+            case: Box::new(case),
+            paused: false,
+        })
+        .unwrap();
+        let mut samples = Vec::new();
+        let out = wait_for(&w, |o| {
+            samples.extend(o.samples.iter().map(|s| s.1.len()));
+            o.snapshot.as_ref().is_some_and(|s| s.steps > 5)
+        });
+        assert_eq!(out.state, RunState::Running, "{:?}", out.error);
+        let snap = out.snapshot.unwrap();
+        // From the side, each particle with its depth y behind the picture.
+        let view = snap.scene.space.expect("a scene in space");
+        assert_eq!(view.plane, Plane::Side);
+        assert_eq!(snap.depth.len(), snap.pos.len());
+        assert!(snap.pos.len() > 3000, "{}", snap.pos.len());
+        assert!(
+            snap.pos
+                .iter()
+                .all(|p| p.x > 0.0 && p.x < 3.22 && p.y > 0.0)
+        );
+        // The probes go to the graph as in the plane: the first sample at t = 0, all of them.
+        assert!(!samples.is_empty() && samples.iter().all(|&n| n == probes));
+        // Paused, the view key still shows the state in the new plane.
+        let seq = w.send(Command::Pause).unwrap();
+        wait_for(&w, |o| o.ack >= seq);
+        for plane in [Plane::End, Plane::Top, Plane::Side] {
+            let seq = w.send(Command::View(plane)).unwrap();
+            let out = wait_for(&w, |o| o.ack >= seq && o.snapshot.is_some());
+            let snap = out.snapshot.unwrap();
+            assert_eq!(snap.scene.space.unwrap().plane, plane);
+            assert_eq!(out.state, RunState::Paused);
+            let width = [3.22, 1.0, 3.22][Plane::ALL.iter().position(|p| *p == plane).unwrap()];
+            assert_eq!(snap.scene.domain.width, width);
+        }
         w.shutdown();
     }
 }
