@@ -8,9 +8,10 @@ use crate::case::schema::ProbeKind;
 use crate::case::{Case, CaseError};
 use crate::render::frame::{self, FrameStyle};
 use crate::render::{ColorRange, Field, save_png};
-use crate::snapshot::Snapshot;
+use crate::snapshot::{AXES, Plane, Snapshot};
 use crate::sph::effects::{self, EffectInfo};
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -19,8 +20,18 @@ use std::time::Instant;
 pub const MAX_FLUID_PARTICLES: f64 = 60_000.0;
 /// Fewest particles across the thinnest fluid block that `-` allows.
 pub const MIN_PARTICLES_ACROSS: f64 = 6.0;
-/// `+` and `-` multiply the particle count by 2 (dx by 1/√2) or divide it by 2.
+/// `+` and `-` multiply the particle count by 2 (dx by 1/√2) or divide it by 2; in space dx
+/// goes by 2^(1/3) ([`refinement`]).
 pub const REFINE: f64 = std::f64::consts::SQRT_2;
+
+/// The factor `+` divides dx by in `case`'s dimension: the one that doubles the particles.
+pub fn refinement(case: &Case) -> f64 {
+    if case.spec.dimensions == 3 {
+        2f64.cbrt()
+    } else {
+        REFINE
+    }
+}
 
 /// Playback speeds in simulated seconds per wall-clock second; None: as fast as possible.
 pub const SPEEDS: [Option<f64>; 9] = [
@@ -147,6 +158,13 @@ pub struct App {
     pub png_dir: PathBuf,
     /// Draw the air particles (key A), in a case with `air`.
     pub show_air: bool,
+    /// A case in space: the plane it is seen in (key o).
+    pub plane: Plane,
+    /// A case in space: a slice through the tank instead of the projection (key d).
+    pub slicing: bool,
+    /// Where the slice lies along each axis x, y, z [m] (keys < >): the one along the line of
+    /// sight of the plane is used.
+    pub slice_at: [f64; 3],
 }
 
 impl App {
@@ -173,6 +191,9 @@ impl App {
             pending: None,
             png_dir: PathBuf::from("out"),
             show_air: true,
+            plane: Plane::default(),
+            slicing: false,
+            slice_at: [0.0; 3],
         }
     }
 
@@ -267,8 +288,8 @@ impl App {
                 }
                 _ => self.nothing_loaded(),
             },
-            KeyCode::Char('+') | KeyCode::Char('=') => self.change_dx(1.0 / REFINE),
-            KeyCode::Char('-') | KeyCode::Char('_') => self.change_dx(REFINE),
+            KeyCode::Char('+') | KeyCode::Char('=') => self.refine(true),
+            KeyCode::Char('-') | KeyCode::Char('_') => self.refine(false),
             KeyCode::Char('r') => {
                 let loaded = self.loaded.clone()?;
                 self.say(format!("restarting {}", loaded.case.name()));
@@ -282,7 +303,41 @@ impl App {
                 None
             }
             KeyCode::Char('A') => {
+                if let Some(name) = self.in_space() {
+                    self.say(format!(
+                        "{name} is a case in space: it has no air particles (the air model is \
+                         the plane's only, for now)"
+                    ));
+                    return None;
+                }
                 self.show_air = !self.show_air;
+                None
+            }
+            KeyCode::Char('o') => {
+                self.space_view()?;
+                self.plane = self.plane.next();
+                self.say(self.view_label());
+                Some(Command::View(self.plane))
+            }
+            KeyCode::Char('d') => {
+                self.space_view()?;
+                self.slicing = !self.slicing;
+                self.say(self.view_label());
+                None
+            }
+            KeyCode::Char('<') | KeyCode::Char('>') => {
+                let (extent, dx) = self.space_view()?;
+                let axis = self.plane.axes()[2];
+                if self.slicing {
+                    let by = if key.code == KeyCode::Char('<') {
+                        -2.0 * dx
+                    } else {
+                        2.0 * dx
+                    };
+                    self.slice_at[axis] = (self.slice_at[axis] + by).clamp(0.0, extent);
+                }
+                self.slicing = true;
+                self.say(self.view_label());
                 None
             }
             KeyCode::Char('g') => {
@@ -304,9 +359,9 @@ impl App {
                 Some(Command::Speed(SPEEDS[self.speed]))
             }
             KeyCode::Char('p') => {
-                match (&self.snapshot, &self.loaded) {
+                match (self.shown(), &self.loaded) {
                     (Some(snap), Some(l)) => {
-                        match export_png(snap, &l.case, self.field, &self.png_dir) {
+                        match export_png(&snap, &l.case, self.field, &self.png_dir) {
                             Ok(path) => self.say(format!("saved {}", path.display())),
                             Err(e) => self.say(e),
                         }
@@ -372,6 +427,8 @@ impl App {
         match loaded {
             Ok(case) => {
                 self.graph_group = 0;
+                let size = tank_size(&case);
+                self.slice_at = [0.5 * size[0], 0.5 * size[1], 0.5 * case.water_depth()];
                 self.say(format!(
                     "{}: dx = {} → {} fluid particles",
                     case.name(),
@@ -404,6 +461,15 @@ impl App {
         })
     }
 
+    /// `+` (finer) or `-`: twice or half the particles.
+    fn refine(&mut self, finer: bool) -> Option<Command> {
+        let Some(loaded) = &self.loaded else {
+            return self.nothing_loaded();
+        };
+        let factor = refinement(&loaded.base);
+        self.change_dx(if finer { 1.0 / factor } else { factor })
+    }
+
     fn change_dx(&mut self, factor: f64) -> Option<Command> {
         let Some(loaded) = self.loaded.clone() else {
             return self.nothing_loaded();
@@ -415,7 +481,13 @@ impl App {
             .spec
             .fluid_blocks
             .iter()
-            .map(|b| (b.x[1] - b.x[0]).min(b.y[1] - b.y[0]))
+            .map(|b| {
+                let across = (b.x[1] - b.x[0]).min(b.y[1] - b.y[0]);
+                match b.z {
+                    Some(z) if loaded.base.spec.dimensions == 3 => across.min(z[1] - z[0]),
+                    _ => across,
+                }
+            })
             .fold(f64::INFINITY, f64::min);
         if particles > MAX_FLUID_PARTICLES {
             self.say(format!(
@@ -499,6 +571,73 @@ impl App {
             if now_off { "off" } else { "on" }
         ));
         self.start(loaded)
+    }
+
+    /// The loaded case's name, if it is a case in space.
+    pub fn in_space(&self) -> Option<&str> {
+        self.loaded
+            .as_ref()
+            .filter(|l| l.case.spec.dimensions == 3)
+            .map(|l| l.case.name())
+    }
+
+    /// For the view keys: the tank's extent along the plane's line of sight and dx, if a case
+    /// in space is loaded; else None, having said why.
+    fn space_view(&mut self) -> Option<(f64, f64)> {
+        let Some(l) = &self.loaded else {
+            self.nothing_loaded();
+            return None;
+        };
+        let c = &l.case;
+        if c.spec.dimensions != 3 {
+            let name = c.name().to_string();
+            self.say(format!(
+                "{name} is a case in the plane: it has one view (o, d and < > choose the view \
+                 of a case in space)"
+            ));
+            return None;
+        }
+        Some((tank_size(c)[self.plane.axes()[2]], c.dx()))
+    }
+
+    /// What the particle view of a case in space shows, in words.
+    pub fn view_label(&self) -> String {
+        let [a, u, d] = self.plane.axes();
+        let name = self.plane.name();
+        let (across, up, along) = (AXES[a], AXES[u], AXES[d]);
+        match self.slice() {
+            Some((at, half)) => format!(
+                "{name} view, {across} across, {up} up: the slice {along} = {at:.3} m ± {} \
+                 (< > move it, d: the projection, o: next plane)",
+                format_dx(half)
+            ),
+            None => format!(
+                "{name} view, {across} across, {up} up: all the particles, near ones over far \
+                 ones, seen along {along} (d: a slice, o: next plane)"
+            ),
+        }
+    }
+
+    /// The slice of a case in space when one is shown: where it lies along the plane's line of
+    /// sight and its half thickness [m] (dx: a slab two spacings thick).
+    pub fn slice(&self) -> Option<(f64, f64)> {
+        self.in_space()?;
+        let dx = self.loaded.as_ref()?.case.dx();
+        self.slicing
+            .then(|| (self.slice_at[self.plane.axes()[2]], dx))
+    }
+
+    /// The snapshot as the particle view shows it: whole, or in a case in space seen as a
+    /// slice, the particles and walls within it (along the line of sight of the snapshot's
+    /// own plane, which the view key changes one snapshot later).
+    pub fn shown(&self) -> Option<Cow<'_, Snapshot>> {
+        let snap = self.snapshot.as_ref()?;
+        let (Some(view), true, Some(l)) = (snap.scene.space, self.slicing, &self.loaded) else {
+            return Some(Cow::Borrowed(snap));
+        };
+        let dx = l.case.dx();
+        let depth = view.depth(self.slice_at[view.plane.axes()[2]]);
+        Some(Cow::Owned(snap.slab(depth - dx..=depth + dx)))
     }
 
     fn toggle_overlay(&mut self, o: Overlay) {
@@ -591,13 +730,30 @@ pub fn format_dx(dx: f64) -> String {
     }
 }
 
-/// Fluid particles the case's blocks hold at dx (ignores overlaps and obstacles).
+/// Fluid particles the case's blocks hold at dx (ignores overlaps and obstacles); in space
+/// the blocks are boxes.
 pub fn estimate_fluid_particles(case: &Case, dx: f64) -> f64 {
+    let layers = |r: [f64; 2]| ((r[1] - r[0]) / dx).round();
     case.spec
         .fluid_blocks
         .iter()
-        .map(|b| ((b.x[1] - b.x[0]) / dx).round() * ((b.y[1] - b.y[0]) / dx).round())
+        .map(|b| {
+            let plane = layers(b.x) * layers(b.y);
+            match b.z {
+                Some(z) if case.spec.dimensions == 3 => plane * layers(z),
+                _ => plane,
+            }
+        })
         .sum()
+}
+
+/// The tank's inner extents along x, y and z [m] (in the plane: its width, height and 0).
+pub fn tank_size(case: &Case) -> [f64; 3] {
+    let t = &case.spec.tank;
+    match t.depth {
+        Some(depth) if case.spec.dimensions == 3 => [t.width, depth, t.height],
+        _ => [t.width, t.height, 0.0],
+    }
 }
 
 /// Exact count of the particles the case will set up (as the lattice in case::setup does).
@@ -842,5 +998,109 @@ mod tests {
                 .unwrap()
                 .contains("beyond the case's end time")
         );
+    }
+
+    #[test]
+    fn a_case_in_space_cycles_its_planes_and_slices() {
+        let mut a = app();
+        select(&mut a, "dam_break_3d");
+        let Some(Command::Load { case, .. }) = a.load_selected_at(Some(0.055)) else {
+            panic!("Enter loads")
+        };
+        assert_eq!(case.spec.dimensions, 3);
+        // The count said is the one the set-up makes (boxes of water in space).
+        let n = crate::run::Session::<glam::DVec3>::set_up(*case)
+            .sim()
+            .fluid
+            .len();
+        let said = format!("{n} fluid particles");
+        assert!(
+            a.message.as_ref().unwrap().contains(&said),
+            "{:?}: {n}",
+            a.message
+        );
+        // o cycles the plane, telling which axes the view shows, and asks the solver for it.
+        let mut seen = Vec::new();
+        for _ in 0..3 {
+            let Some(Command::View(p)) = a.on_key(key(KeyCode::Char('o'))) else {
+                panic!("o asks for a view")
+            };
+            assert_eq!(p, a.plane);
+            seen.push((p, a.message.clone().unwrap()));
+        }
+        assert_eq!(seen[0].0, Plane::End);
+        assert!(
+            seen[0].1.starts_with("end view, y across, z up"),
+            "{}",
+            seen[0].1
+        );
+        assert_eq!(seen[1].0, Plane::Top);
+        assert!(
+            seen[1].1.starts_with("top view, x across, y up"),
+            "{}",
+            seen[1].1
+        );
+        assert_eq!(seen[2].0, Plane::Side);
+        assert!(seen[2].1.contains("seen along y"), "{}", seen[2].1);
+        // d shows a slice through the middle, < > move it by its thickness, within the tank.
+        assert!(a.on_key(key(KeyCode::Char('d'))).is_none());
+        assert_eq!(a.slice(), Some((0.5, 0.055)));
+        assert!(
+            a.message
+                .as_ref()
+                .unwrap()
+                .contains("the slice y = 0.500 m ± 55.000 mm")
+        );
+        a.on_key(key(KeyCode::Char('>')));
+        assert!((a.slice().unwrap().0 - 0.61).abs() < 1e-12);
+        for _ in 0..20 {
+            a.on_key(key(KeyCode::Char('>')));
+        }
+        assert_eq!(a.slice().unwrap().0, 1.0);
+        a.on_key(key(KeyCode::Char('d')));
+        assert_eq!(a.slice(), None);
+        // The slice along the line of sight of each plane: x from the end, z from above.
+        a.on_key(key(KeyCode::Char('o')));
+        a.on_key(key(KeyCode::Char('<')));
+        assert_eq!(a.slice(), Some((1.61, 0.055)));
+        // + and - double and halve the particles in space too: dx by the cube root of 2.
+        let Some(Command::Load { case, .. }) = a.on_key(key(KeyCode::Char('+'))) else {
+            panic!("+ restarts")
+        };
+        assert!((case.dx() - 0.055 / 2f64.cbrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn what_exists_only_in_the_plane_is_refused_in_space_in_one_line() {
+        let mut a = app();
+        select(&mut a, "dam_break_3d");
+        a.load_selected_at(Some(0.055));
+        let show_air = a.show_air;
+        assert!(a.on_key(key(KeyCode::Char('A'))).is_none());
+        assert_eq!(a.show_air, show_air);
+        let m = a.message.clone().unwrap();
+        assert!(
+            m.contains("case in space") && m.contains("no air particles"),
+            "{m}"
+        );
+        // Effects the case does not declare (the plane's air models, shifting) are said so.
+        for c in ['a', 'b', 's'] {
+            assert!(a.on_key(key(KeyCode::Char(c))).is_none());
+            assert!(
+                a.message.as_ref().unwrap().contains("declares no"),
+                "{:?}",
+                a.message
+            );
+        }
+        // ... and the views of space, in the plane.
+        select(&mut a, "dam_break");
+        a.on_key(key(KeyCode::Enter));
+        for c in ['o', 'd', '<', '>'] {
+            assert!(a.on_key(key(KeyCode::Char(c))).is_none());
+            let m = a.message.clone().unwrap();
+            assert!(m.contains("a case in the plane: it has one view"), "{m}");
+        }
+        assert_eq!(a.plane, Plane::Side);
+        assert!(a.slice().is_none());
     }
 }
