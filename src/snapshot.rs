@@ -543,7 +543,7 @@ impl Words<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::run::Session;
+    use crate::case::space::Space;
     use std::path::Path;
 
     #[test]
@@ -552,8 +552,8 @@ mod tests {
             .unwrap()
             .with_dx(0.055)
             .unwrap();
-        let session = Session::<DVec3>::set_up(case);
-        let (case, sim) = (session.case(), session.sim());
+        let sim = &DVec3::set_up(&case);
+        let case = &case;
         let size = [3.22, 1.0, 1.0];
         for plane in Plane::ALL {
             let scene = Arc::new(Scene::in_space(case, sim, plane));

@@ -1103,4 +1103,30 @@ mod tests {
         assert_eq!(a.plane, Plane::Side);
         assert!(a.slice().is_none());
     }
+
+    #[test]
+    fn p_saves_the_view_of_space_as_shown() {
+        use crate::snapshot::{Scene, Seen};
+        let mut a = app();
+        select(&mut a, "dam_break_3d");
+        let Some(Command::Load { case, .. }) = a.load_selected_at(Some(0.055)) else {
+            panic!("loads")
+        };
+        let session = crate::run::Session::<glam::DVec3>::set_up(*case);
+        let scene = std::sync::Arc::new(Scene::in_space(session.case(), session.sim(), Plane::End));
+        a.snapshot = Some(glam::DVec3::take(&scene, session.sim()));
+        a.plane = Plane::End;
+        a.slice_at[0] = 2.6;
+        a.on_key(key(KeyCode::Char('d')));
+        // The slice x = 2.6 m through the column: what p saves is what the view shows.
+        let shown = a.shown().unwrap();
+        assert!(!shown.pos.is_empty() && shown.pos.len() < a.snapshot.as_ref().unwrap().pos.len());
+        a.png_dir = std::env::temp_dir().join(format!("sphlab_tui_png3_{}", std::process::id()));
+        a.on_key(key(KeyCode::Char('p')));
+        let message = a.message.clone().unwrap();
+        let path = message.strip_prefix("saved ").expect(&message);
+        let png = tiny_skia::Pixmap::load_png(path).unwrap();
+        assert_eq!(png.width(), 800);
+        std::fs::remove_dir_all(&a.png_dir).ok();
+    }
 }

@@ -57,6 +57,22 @@ impl ColourMode {
         self.rgb(r, g, b)
     }
 
+    /// The colour of a field value as [`ColourMode::ramp`], dimmed by `fade` (0: not at all,
+    /// 1: to the dark grey of the background) for particles farther back in a view of space.
+    /// Sixteen colours cannot dim (the ramp would turn into other colours): there, and without
+    /// colour, `fade` is ignored.
+    pub fn ramp_faded(self, x: f64, fade: f64) -> Color {
+        match self {
+            Self::TrueColour | Self::Palette256 => {
+                let (r, g, b) = ramp_rgb(x);
+                let f = fade.clamp(0.0, 1.0);
+                let dim = |v: u8| (f64::from(v) + f * (FAR - f64::from(v))).round() as u8;
+                self.rgb(dim(r), dim(g), dim(b))
+            }
+            _ => self.ramp(x),
+        }
+    }
+
     /// A fixed colour by index for chart series.
     pub fn series(self, k: usize) -> Color {
         const C: [(u8, u8, u8); 6] = [
@@ -71,6 +87,10 @@ impl ColourMode {
         self.rgb(r, g, b)
     }
 }
+
+/// What far particles fade towards: a dark grey, which reads as farther on dark terminals and
+/// stays visible on light ones.
+const FAR: f64 = 40.0;
 
 /// Number of colour bins the particle view groups particles into.
 pub const BINS: usize = 16;
@@ -184,5 +204,15 @@ mod tests {
         assert_eq!(ColourMode::Ansi16.ramp(0.0), Color::LightBlue);
         assert_eq!(ColourMode::Ansi16.ramp(1.0), Color::LightRed);
         assert_eq!(ColourMode::Monochrome.ramp(0.5), Color::Reset);
+        // Far particles dim towards the background grey; sixteen colours keep theirs.
+        assert_eq!(
+            ColourMode::TrueColour.ramp_faded(1.0, 0.0),
+            Color::Rgb(240, 40, 30)
+        );
+        assert_eq!(
+            ColourMode::TrueColour.ramp_faded(1.0, 0.5),
+            Color::Rgb(140, 40, 35)
+        );
+        assert_eq!(ColourMode::Ansi16.ramp_faded(1.0, 0.5), Color::LightRed);
     }
 }

@@ -19,7 +19,7 @@ use crate::case::Case;
 use crate::case::catalogue::Source;
 use crate::case::schema::{FrontFrom, ProbeKind};
 use crate::render::ColorRange;
-use crate::snapshot::Snapshot;
+use crate::snapshot::{AXES, Snapshot};
 use crate::sph::effects::{self, EffectInfo};
 use crate::sph::scheme::CONTINUITY;
 use crate::theory::experiments::{G, Scaling};
@@ -29,7 +29,7 @@ use ratatui::layout::{Constraint, Flex, Layout, Rect};
 use ratatui::style::{Color, Modifier, Style};
 use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span, Text};
-use ratatui::widgets::canvas::{Canvas, Points};
+use ratatui::widgets::canvas::{Canvas, Context, Points};
 use ratatui::widgets::{
     Axis, Block, Chart, Clear, Dataset, GraphType, List, ListItem, ListState, Paragraph, Widget,
     Wrap,
@@ -43,6 +43,14 @@ pub const MIN_HEIGHT: u16 = 24;
 const AIR: Color = Color::Rgb(70, 80, 105);
 pub const HINT: &str =
     "?:help ↑↓:case ⏎:load ␣:pause .:step +/-:dx r:restart c:colour i:info q:quit";
+/// The hint while a case in space is loaded: its view keys instead of the case list's.
+pub const HINT_SPACE: &str =
+    "?:help ␣:pause o:plane d:slice </>:move it +/-:dx r:restart c:colour q:quit";
+
+/// Slabs of depth a view of space is drawn in, the farthest first (as the frames' side views).
+const DEPTH_SLABS: usize = 8;
+/// How far the farthest slab's colours are dimmed (the nearest keep theirs).
+const DEPTH_FADE: f64 = 0.6;
 
 pub fn draw(f: &mut Frame, app: &App) {
     let area = f.area();
@@ -210,17 +218,41 @@ fn particle_panel(f: &mut Frame, app: &App, area: Rect) {
         return;
     };
     let scale = field_scale(app, &loaded.case);
-    let title = format!(
-        " {} · {} (c) · step {} ",
-        s.scene.case_name, scale.label, s.steps
-    );
+    let space = s.scene.space;
+    let title = match space {
+        None => format!(
+            " {} · {} (c) · step {} ",
+            s.scene.case_name, scale.label, s.steps
+        ),
+        Some(v) => {
+            let [a, u, _] = v.plane.axes();
+            format!(
+                " {} · {} {}–{} (o) · {} (c) · step {} ",
+                s.scene.case_name,
+                v.plane.name(),
+                AXES[a],
+                AXES[u],
+                scale.label,
+                s.steps
+            )
+        }
+    };
     let block = Block::bordered().title(title);
     let inner = block.inner(area);
     f.render_widget(block, area);
     if inner.height < 3 || inner.width < 4 {
         return;
     }
-    let [view, legend] = Layout::vertical([Constraint::Min(1), Constraint::Length(1)]).areas(inner);
+    let axes_rows = u16::from(space.is_some() && inner.height >= 6);
+    let [view, axes, legend] = Layout::vertical([
+        Constraint::Min(1),
+        Constraint::Length(axes_rows),
+        Constraint::Length(1),
+    ])
+    .areas(inner);
+    // What is drawn: the snapshot, or in space the slice through it.
+    let shown = app.shown().unwrap_or(std::borrow::Cow::Borrowed(s));
+    let s: &Snapshot = &shown;
     let (ex, ey) = extent(s);
     // Metres per cell column; a row is two columns tall.
     let m = ((ex[1] - ex[0]) / view.width as f64).max((ey[1] - ey[0]) / (2.0 * view.height as f64));
@@ -251,27 +283,24 @@ fn particle_panel(f: &mut Frame, app: &App, area: Rect) {
         let spread = |x: f64, y: f64, out: &mut Vec<(f64, f64)>| {
             out.extend(patch.iter().map(|&(i, j)| (x + i, y + j)));
         };
-        let mut bins: Vec<Vec<(f64, f64)>> = vec![Vec::new(); BINS];
-        for (p, v) in s.pos.iter().zip(&values) {
-            let b = ((v.clamp(0.0, 1.0) * BINS as f64) as usize).min(BINS - 1);
-            spread(p.x, p.y, &mut bins[b]);
-        }
-        let mut walls = Vec::with_capacity(s.scene.wall_pos.len() * k * k);
-        for p in s.walls() {
-            spread(p.x, p.y, &mut walls);
-        }
-        // Air particles as single dots, faint: the water stays what the eye reads.
-        let air: Vec<(f64, f64)> = if app.show_air {
-            s.air.iter().map(|p| (p.x, p.y)).collect()
-        } else {
-            Vec::new()
-        };
-        let colours = app.colours;
-        let canvas = Canvas::default()
-            .marker(Marker::Braille)
-            .x_bounds(x_bounds)
-            .y_bounds(y_bounds)
-            .paint(move |ctx| {
+        if s.depth.is_empty() {
+            let mut bins: Vec<Vec<(f64, f64)>> = vec![Vec::new(); BINS];
+            for (p, v) in s.pos.iter().zip(&values) {
+                let b = ((v.clamp(0.0, 1.0) * BINS as f64) as usize).min(BINS - 1);
+                spread(p.x, p.y, &mut bins[b]);
+            }
+            let mut walls = Vec::with_capacity(s.scene.wall_pos.len() * k * k);
+            for p in s.walls() {
+                spread(p.x, p.y, &mut walls);
+            }
+            // Air particles as single dots, faint: the water stays what the eye reads.
+            let air: Vec<(f64, f64)> = if app.show_air {
+                s.air.iter().map(|p| (p.x, p.y)).collect()
+            } else {
+                Vec::new()
+            };
+            let colours = app.colours;
+            let canvas = braille(x_bounds, y_bounds, move |ctx| {
                 ctx.draw(&Points {
                     coords: &walls,
                     color: Color::DarkGray,
@@ -288,7 +317,62 @@ fn particle_panel(f: &mut Frame, app: &App, area: Rect) {
                     });
                 }
             });
-        f.render_widget(canvas, fitted);
+            f.render_widget(canvas, fitted);
+        } else {
+            // Space: slab by slab from the back, walls and water alike, each slab over the
+            // ones behind it and dimmer the farther it lies (a slice is one slab, not dimmed).
+            let slabs = if app.slice().is_some() {
+                1
+            } else {
+                DEPTH_SLABS
+            };
+            let (near, far) = s
+                .depth
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &d| {
+                    (a.min(d), b.max(d))
+                });
+            let span = (far - near).max(f64::MIN_POSITIVE);
+            let slab = |d: f64| {
+                if slabs == 1 || !far.is_finite() {
+                    0
+                } else {
+                    (((far - d) / span * slabs as f64).max(0.0) as usize).min(slabs - 1)
+                }
+            };
+            let mut bins: Vec<Vec<(f64, f64)>> = vec![Vec::new(); BINS * slabs];
+            for ((p, v), &d) in s.pos.iter().zip(&values).zip(&s.depth) {
+                let b = ((v.clamp(0.0, 1.0) * BINS as f64) as usize).min(BINS - 1);
+                spread(p.x, p.y, &mut bins[slab(d) * BINS + b]);
+            }
+            let mut walls: Vec<Vec<(f64, f64)>> = vec![Vec::new(); slabs];
+            for (p, &d) in s.scene.wall_pos.iter().zip(&s.scene.wall_depth) {
+                spread(p.x, p.y, &mut walls[slab(d)]);
+            }
+            let colours = app.colours;
+            let canvas = braille(x_bounds, y_bounds, move |ctx| {
+                for (n, walls) in walls.iter().enumerate() {
+                    let fade = if slabs == 1 {
+                        0.0
+                    } else {
+                        DEPTH_FADE * (1.0 - (n as f64 + 0.5) / slabs as f64)
+                    };
+                    ctx.draw(&Points {
+                        coords: walls,
+                        color: Color::DarkGray,
+                    });
+                    ctx.layer();
+                    for (k, pts) in bins[n * BINS..(n + 1) * BINS].iter().enumerate() {
+                        ctx.draw(&Points {
+                            coords: pts,
+                            color: colours.ramp_faded((k as f64 + 0.5) / BINS as f64, fade),
+                        });
+                    }
+                    ctx.layer();
+                }
+            });
+            f.render_widget(canvas, fitted);
+        }
     } else {
         f.render_widget(
             GlyphView {
@@ -300,10 +384,57 @@ fn particle_panel(f: &mut Frame, app: &App, area: Rect) {
             fitted,
         );
     }
+    if axes_rows > 0 {
+        f.render_widget(axes_line(app, s, axes.width), axes);
+    }
     f.render_widget(field_legend(app.colours, &scale, legend.width), legend);
     if let Some(e) = &app.error {
         error_box(f, area, e);
     }
+}
+
+/// A canvas of braille dots over these bounds.
+fn braille<'a, F: Fn(&mut Context)>(x: [f64; 2], y: [f64; 2], paint: F) -> Canvas<'a, F> {
+    Canvas::default()
+        .marker(Marker::Braille)
+        .x_bounds(x)
+        .y_bounds(y)
+        .paint(paint)
+}
+
+/// Under a view of space: the axes across and up with the tank's extents along them, and what
+/// is seen along the third: everything (near over far), or the slice.
+fn axes_line<'a>(app: &App, s: &Snapshot, width: u16) -> Line<'a> {
+    let Some(v) = s.scene.space else {
+        return Line::default();
+    };
+    let [a, u, d] = v.plane.axes();
+    let sc = &s.scene;
+    let axes = format!(
+        "{}→ 0–{} m  {}↑ 0–{} m  ",
+        AXES[a],
+        compact(sc.domain.width),
+        AXES[u],
+        compact(sc.view_height)
+    );
+    let (what, keys) = match app.slice() {
+        Some((at, half)) => (
+            format!("slice {} = {} ± {} m", AXES[d], compact(at), compact(half)),
+            " (< >)",
+        ),
+        None => (format!("seen along {}", AXES[d]), " (d: slice)"),
+    };
+    // Where the panel is narrow, the keys' reminder goes first, then the extents.
+    let fits = |t: &String| t.chars().count() <= width as usize;
+    let text = [
+        format!("{axes}{what}{keys}"),
+        format!("{axes}{what}"),
+        format!("{}→ {}↑  {what}", AXES[a], AXES[u]),
+    ]
+    .into_iter()
+    .find(fits)
+    .unwrap_or(what);
+    Line::from(Span::styled(text, Style::new().add_modifier(Modifier::DIM))).centered()
 }
 
 /// The particle view without colour: each cell shows how high the field is in it by how much
@@ -808,7 +939,12 @@ fn status_bar(f: &mut Frame, app: &App, area: Rect) {
             Style::new().add_modifier(Modifier::BOLD),
         ))
     } else {
-        Line::from(Span::styled(HINT, Style::new().add_modifier(Modifier::DIM)))
+        let hint = if app.in_space().is_some() {
+            HINT_SPACE
+        } else {
+            HINT
+        };
+        Line::from(Span::styled(hint, Style::new().add_modifier(Modifier::DIM)))
     };
     f.render_widget(
         Paragraph::new(vec![Line::from(l1), Line::from(l2), l3]),
@@ -841,7 +977,10 @@ pub fn help_text() -> Text<'static> {
         (". →", "one time step (while paused)"),
         ("+ -", "refine / coarsen dx (×2 / ÷2 particles, restarts)"),
         ("r", "restart from t = 0"),
-        ("c", "colour by speed or pressure"),
+        (
+            "c",
+            "colour by speed or pressure (in space: the speed in the view's plane)",
+        ),
     ]
     .iter()
     .map(|(k, v)| (k.to_string(), v.to_string()))
@@ -857,6 +996,18 @@ pub fn help_text() -> Text<'static> {
             ("[ ]", "slower / faster playback (simulated s per wall s)"),
             ("g", "next group of probes in the graph"),
             ("A", "show / hide the air particles (cases with air)"),
+            (
+                "o",
+                "case in space: next plane, side (x–z), end (y–z), top (x–y)",
+            ),
+            (
+                "d",
+                "case in space: all particles (near over far) or a slice 2 dx thick",
+            ),
+            (
+                "< >",
+                "case in space: move the slice back / forward by 2 dx",
+            ),
             ("i", "what this case is, its equations and probes"),
             ("p", "save the frame as PNG (out/<case>/snapshots/)"),
             ("? h", "this help"),
@@ -901,9 +1052,51 @@ pub fn effect_equation(case: &Case, effect: &EffectInfo) -> [String; 2] {
     ]
 }
 
-fn probe_description(p: &crate::case::schema::ProbeSpec, dx: f64) -> String {
+/// The probe in words; `depth`: the tank's extent across, for a case in space.
+fn probe_description(p: &crate::case::schema::ProbeSpec, dx: f64, depth: Option<f64>) -> String {
     let body = p.target_label();
     let component = p.component.as_deref().unwrap_or_default();
+    let point = |at: &[f64]| {
+        let coords: Vec<String> = at.iter().map(|v| v.to_string()).collect();
+        format!("({})", coords.join(", "))
+    };
+    if let Some(depth) = depth {
+        // In space the probes are lines through the box, or points in it.
+        match p.kind {
+            ProbeKind::Surface => {
+                return format!(
+                    "{}: water height, the largest z where the water fraction crosses 0.5 along \
+                     the vertical line at (x, y) = ({}, {}) m [m]",
+                    p.name,
+                    p.x.unwrap_or_default(),
+                    p.y.unwrap_or(0.5 * depth)
+                );
+            }
+            ProbeKind::Front => {
+                let what = if p.from == Some(FrontFrom::Right) {
+                    "wave front travelling back from the right wall, the smallest x from which \
+                     the water stands up to that wall"
+                } else {
+                    "surge front, the largest x where the water fraction crosses 0.5"
+                };
+                return format!(
+                    "{}: {what}, along the line (y, z) = ({}, {:.4}) m [m]",
+                    p.name,
+                    p.y.unwrap_or(0.5 * depth),
+                    p.z.unwrap_or(0.5 * dx)
+                );
+            }
+            ProbeKind::Pressure => {
+                return format!(
+                    "{}: pressure at (x, y, z) = {} m, Shepard-interpolated from the water and \
+                     wall particles around it [Pa]",
+                    p.name,
+                    point(p.at.as_deref().unwrap_or_default())
+                );
+            }
+            _ => {}
+        }
+    }
     match p.kind {
         ProbeKind::Force => format!(
             "{}: {component} of the water's load on {body} (pressure and viscous forces on its \
@@ -991,7 +1184,11 @@ pub fn info_text(app: &App) -> Text<'static> {
     lines.push(Line::from(""));
     lines.push(Line::styled("Probes (the graph)", bold));
     for p in &c.spec.probes {
-        lines.push(Line::from(format!("  {}", probe_description(p, c.dx()))));
+        let depth = c.spec.tank.depth.filter(|_| c.spec.dimensions == 3);
+        lines.push(Line::from(format!(
+            "  {}",
+            probe_description(p, c.dx(), depth)
+        )));
     }
     if !c.references.is_empty() {
         lines.push(Line::from(""));
@@ -1017,6 +1214,7 @@ pub fn info_text(app: &App) -> Text<'static> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::snapshot::Plane;
     use crate::tui::app::{Loaded, list_cases};
     use crate::tui::worker::Outbox;
     use ratatui::Terminal;
@@ -1297,5 +1495,186 @@ mod tests {
         let (s, _) = screen(&app, 80, 24);
         assert!(s.contains("Pick a case"), "{s}");
         assert!(s.contains("no case"), "{s}");
+    }
+
+    /// An app with dam_break_3d loaded at dx = 0.055, seen in `plane`, after `steps` steps.
+    fn in_space(plane: Plane, steps: usize) -> App {
+        use crate::run::Session;
+        use crate::snapshot::Seen;
+        let mut app = App::new(list_cases(Path::new("cases")), ColourMode::TrueColour);
+        app.selected = app
+            .entries
+            .iter()
+            .position(|e| e.name == "dam_break_3d")
+            .unwrap();
+        app.load_selected_at(Some(0.055));
+        app.plane = plane;
+        let mut session = Session::<glam::DVec3>::set_up(app.loaded.as_ref().unwrap().case.clone());
+        for _ in 0..steps {
+            session.step(1.0, &mut ());
+        }
+        let scene = Arc::new(crate::snapshot::Scene::in_space(
+            session.case(),
+            session.sim(),
+            plane,
+        ));
+        let series = session.series();
+        app.on_update(Outbox {
+            snapshot: Some(glam::DVec3::take(&scene, session.sim())),
+            samples: series
+                .times
+                .iter()
+                .copied()
+                .zip(series.values.iter().cloned())
+                .collect(),
+            state: RunState::Running,
+            ..Outbox::default()
+        });
+        app
+    }
+
+    /// The colours of the braille cells in the particle panel (right of its left border).
+    fn view_colours(s: &str, buf: &Buffer) -> Vec<Color> {
+        let top = s.lines().next().unwrap();
+        let col = top.chars().position(|c| c == '·').unwrap();
+        let left = top
+            .chars()
+            .take(col)
+            .collect::<String>()
+            .rfind('┌')
+            .unwrap();
+        let left = top[..left].chars().count() as u16;
+        let mut out = Vec::new();
+        for y in 1..buf.area.height {
+            for x in left..buf.area.width {
+                let c = &buf[(x, y)];
+                if c.symbol()
+                    .chars()
+                    .all(|ch| ('\u{2801}'..='\u{28ff}').contains(&ch))
+                {
+                    out.push(c.fg);
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn a_case_in_space_is_drawn_in_each_plane_with_its_axes() {
+        for (plane, title, axes) in [
+            (
+                Plane::Side,
+                "side x–z (o)",
+                "x→ 0–3.22 m  z↑ 0–1.00 m  seen along y",
+            ),
+            (
+                Plane::End,
+                "end y–z (o)",
+                "y→ 0–1.00 m  z↑ 0–1.00 m  seen along x",
+            ),
+            (
+                Plane::Top,
+                "top x–y (o)",
+                "x→ 0–3.22 m  y↑ 0–1.00 m  seen along z",
+            ),
+        ] {
+            let mut app = in_space(plane, 10);
+            app.message = None;
+            let (s, _) = screen(&app, 140, 40);
+            assert!(
+                s.contains(&format!("dam_break_3d · {title} · speed (c)")),
+                "{s}"
+            );
+            assert!(s.contains(axes), "{axes}:\n{s}");
+            let braille = |s: &str| {
+                s.chars()
+                    .filter(|c| ('\u{2801}'..='\u{28ff}').contains(c))
+                    .count()
+            };
+            let all = braille(&s);
+            assert!(all > 200, "few braille cells: {all}\n{s}");
+            // The probes of the case in space in the graph, as in the plane.
+            assert!(s.contains("h_x2.638, h_x1.488, h_x0.992 · g: next"), "{s}");
+            assert!(s.contains("N=3960"), "{s}");
+            assert!(s.contains("o:plane d:slice"), "{s}");
+            // A slice through the water shows fewer particles, and says where it lies.
+            app.slicing = true;
+            app.slice_at = [2.6, 0.5, 0.3];
+            let (sliced, _) = screen(&app, 140, 40);
+            let along = ["y = 0.500", "x = 2.60", "z = 0.300"]
+                [Plane::ALL.iter().position(|p| *p == plane).unwrap()];
+            assert!(
+                sliced.contains(&format!("slice {along} ± 0.055 m (< >)")),
+                "{sliced}"
+            );
+            let some = braille(&sliced);
+            assert!(some > 20 && some <= all, "{some} of {all}\n{sliced}");
+            // The status bar counts every particle, not the slice's.
+            assert!(sliced.contains("N=3960"), "{sliced}");
+            // The smallest terminal: the axes still named, the keys' reminder left out.
+            let (small, _) = screen(&app, 80, 24);
+            assert!(small.contains(&format!("slice {along}")), "{small}");
+            assert!(
+                small.contains(&format!("dam_break_3d · {title}")),
+                "{small}"
+            );
+            println!("{s}\n{sliced}");
+        }
+    }
+
+    #[test]
+    fn near_particles_are_drawn_over_far_ones_and_a_slice_is_not_dimmed() {
+        // At rest the water is at the ramp's low end; seen from the side or from above, the
+        // nearest slab covers the whole column, so every water cell has its colour.
+        let colours = ColourMode::TrueColour;
+        let low = 0.5 / BINS as f64;
+        for plane in [Plane::Side, Plane::Top] {
+            let mut app = in_space(plane, 0);
+            let (s, buf) = screen(&app, 140, 40);
+            let near = colours.ramp_faded(low, DEPTH_FADE * (0.5 / DEPTH_SLABS as f64));
+            let cells = view_colours(&s, &buf);
+            let water: Vec<&Color> = cells.iter().filter(|c| **c != Color::DarkGray).collect();
+            assert!(water.len() > 50, "{s}");
+            assert!(water.iter().all(|c| **c == near), "{plane:?}: {water:?}");
+            assert!(cells.contains(&Color::DarkGray), "walls drawn:\n{s}");
+            app.slicing = true;
+            app.slice_at = [2.6, 0.5, 0.3];
+            let (s, buf) = screen(&app, 140, 40);
+            let cells = view_colours(&s, &buf);
+            assert!(
+                cells
+                    .iter()
+                    .filter(|c| **c != Color::DarkGray)
+                    .all(|c| *c == colours.ramp(low)),
+                "{s}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_help_and_info_tell_the_views_and_probes_of_space() {
+        let mut app = in_space(Plane::Side, 0);
+        app.overlay = Overlay::Help;
+        let (s, _) = screen(&app, 100, 50);
+        assert!(
+            s.contains("next plane, side (x–z), end (y–z), top (x–y)"),
+            "{s}"
+        );
+        assert!(s.contains("move the slice"), "{s}");
+        app.overlay = Overlay::Info;
+        app.scroll = 0;
+        let text: String = info_text(&app)
+            .lines
+            .iter()
+            .map(|l| l.to_string() + "\n")
+            .collect();
+        assert!(
+            text.contains("the vertical line at (x, y) = (2.638, 0.5) m"),
+            "{text}"
+        );
+        assert!(
+            text.contains("P1: pressure at (x, y, z) = (0.8245, 0.5, 0.021) m"),
+            "{text}"
+        );
     }
 }
