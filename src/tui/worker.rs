@@ -564,9 +564,14 @@ mod tests {
         wait_for(&w, |o| o.ack >= seq);
         for plane in [Plane::End, Plane::Top, Plane::Side] {
             let seq = w.send(Command::View(plane)).unwrap();
-            let out = wait_for(&w, |o| o.ack >= seq && o.snapshot.is_some());
+            // (A snapshot published before the command may still wait in the outbox.)
+            let out = wait_for(&w, |o| {
+                o.ack >= seq
+                    && o.snapshot
+                        .as_ref()
+                        .is_some_and(|s| s.scene.space.is_some_and(|v| v.plane == plane))
+            });
             let snap = out.snapshot.unwrap();
-            assert_eq!(snap.scene.space.unwrap().plane, plane);
             assert_eq!(out.state, RunState::Paused);
             let width = [3.22, 1.0, 3.22][Plane::ALL.iter().position(|p| *p == plane).unwrap()];
             assert_eq!(snap.scene.domain.width, width);
